@@ -41,7 +41,7 @@ unacknowledged rewards (a committed one is acknowledged again as "duplicate").
 
 The host view's socket ``/ws/host`` takes the same :class:`Hello` (with the host token) and
 then sends, every second, the JSON of ``GET /api/host/robots`` (``HostSnapshot`` in the
-OpenAPI spec, ``type: "host"``); it takes no other message.
+OpenAPI spec, ``type: "host"``; also ``host_message`` in the schema file); it takes no other message.
 
 Client → server JSON: :class:`Hello` (first message), :class:`RewardMessage`,
 :class:`UndoMessage`, :class:`ControlMessage` (pause/resume), :class:`TeacherMessage`
@@ -274,10 +274,14 @@ def decode_audio(frame: bytes, max_samples: int) -> tuple[int, int, int, np.ndar
 
 
 def json_schema() -> dict:
-    """The protocol as one JSON Schema document (client and server messages)."""
+    """The protocol as one JSON Schema document (client and server messages, and the host socket's)."""
+    from babbler.server.models import HostSnapshot  # the REST models import the learner registry
+
     client = TypeAdapter(ClientMessage).json_schema(ref_template="#/$defs/{model}")
     server = TypeAdapter(ServerMessage).json_schema(ref_template="#/$defs/{model}")
-    definitions = {**client.pop("$defs", {}), **server.pop("$defs", {})}
+    host = TypeAdapter(HostSnapshot).json_schema(ref_template="#/$defs/{model}")
+    definitions = {**client.pop("$defs", {}), **server.pop("$defs", {}), **host.pop("$defs", {}),
+                   "HostSnapshot": host}
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "Babbler WebSocket protocol",
@@ -290,6 +294,8 @@ def json_schema() -> dict:
         "$defs": definitions,
         "client_message": client,
         "server_message": server,
+        # What the host socket /ws/host sends (the same JSON as GET /api/host/robots).
+        "host_message": {"$ref": "#/$defs/HostSnapshot"},
     }
 
 

@@ -9,11 +9,13 @@ import { AUDIO_KINDS, AUDIO_MAGIC, HEADER_BYTES } from './frames';
 import {
   CLIENT_MESSAGE_BY_TAG,
   DEFS,
+  HOST_SNAPSHOT,
   MESSAGES,
   PROTOCOL_VERSION,
   SERVER_MESSAGE_BY_TAG,
   type ClientMessage,
   type Field,
+  type HostSnapshot,
   type Label,
   type MessageName,
   type ModelDescription,
@@ -85,6 +87,9 @@ function schemaDefault(prop: JsonObject): { has: boolean; value?: unknown } {
   return Object.hasOwn(prop, 'default') ? { has: true, value: prop.default } : { has: false };
 }
 
+/** The host view's models are the REST answer's (open pydantic models); the socket's are closed. */
+const OPEN_MODELS = new Set(['HostSnapshot', 'HostRobot', 'CurvePoint']);
+
 function compareModel(name: string, model: ModelDescription, tag: string | null): void {
   const def = defs[name];
   expect(def, `schema has $defs.${name}`).toBeDefined();
@@ -92,7 +97,7 @@ function compareModel(name: string, model: ModelDescription, tag: string | null)
   const schemaNames = Object.keys(props).filter((p) => tag === null || p !== 'type');
   expect(Object.keys(model.properties).sort(), `${name}: property names`).toEqual(schemaNames.sort());
   expect([...model.required].sort(), `${name}: required`).toEqual(((def.required as string[] | undefined) ?? []).slice().sort());
-  expect(def.additionalProperties, `${name}: closed model`).toBe(false);
+  if (!OPEN_MODELS.has(name)) expect(def.additionalProperties, `${name}: closed model`).toBe(false);
   if (tag !== null) {
     expect(props.type.const, `${name}: type tag`).toBe(tag);
     expect(def.required ?? [], `${name}: type is not required`).not.toContain('type');
@@ -122,6 +127,11 @@ describe('protocol descriptions match shared/protocol.schema.json', () => {
     compareModel(name, DEFS[name], null);
   });
 
+  it('HostSnapshot (the host socket /ws/host): fields, required, defaults', () => {
+    expect(schema.host_message).toEqual({ $ref: '#/$defs/HostSnapshot' });
+    compareModel('HostSnapshot', HOST_SNAPSHOT, HOST_SNAPSHOT.tag);
+  });
+
   it('knows every client and server message, by type', () => {
     const mapping = (key: string) => {
       const m = (schema[key] as { discriminator: { mapping: Record<string, string> } }).discriminator.mapping;
@@ -130,7 +140,7 @@ describe('protocol descriptions match shared/protocol.schema.json', () => {
     expect(CLIENT_MESSAGE_BY_TAG).toEqual(mapping('client_message'));
     expect(SERVER_MESSAGE_BY_TAG).toEqual(mapping('server_message'));
     const nested = new Set(Object.keys(DEFS));
-    const described = new Set([...Object.keys(MESSAGES), ...nested]);
+    const described = new Set([...Object.keys(MESSAGES), ...nested, 'HostSnapshot']);
     expect([...described].sort()).toEqual(Object.keys(defs).sort());
   });
 
@@ -179,9 +189,11 @@ const stateFormants: Equal<TickState['formants'], (number | null)[] | null> = tr
 const stateHl: Equal<TickState['hl'], Record<string, number> | null> = true;
 const serverTypes: Equal<ServerMessage['type'], 'welcome' | 'state' | 'ack' | 'undo_ack' | 'error' | 'status'> = true;
 const clientTypes: Equal<ClientMessage['type'], 'hello' | 'reward' | 'undo' | 'control' | 'teacher' | 'pacing'> = true;
+const hostCurve: Equal<HostSnapshot['data'][number]['curve'], { tick: number; balance: number; distance: number | null }[]> = true;
+const hostTeacher: Equal<HostSnapshot['data'][number]['teacher'], 'human' | 'stage2' | 'listening' | null> = true;
 
 describe('inferred types', () => {
   it('were checked by the compiler', () => {
-    expect([ackType, rewardType, stateFields, stateFormants, stateHl, serverTypes, clientTypes]).toEqual(Array(7).fill(true));
+    expect([ackType, rewardType, stateFields, stateFormants, stateHl, serverTypes, clientTypes, hostCurve, hostTeacher]).toEqual(Array(9).fill(true));
   });
 });

@@ -45,10 +45,14 @@ export interface MapField {
   readonly nullable?: boolean;
   readonly default?: unknown;
 }
-/** A nested model, by its name in `DEFS`. */
+/**
+ * A nested model, by its name in `DEFS`. (A plain string here, so that a model of `DEFS` may
+ * refer to another; the inferred types and the validator look it up, and the schema test
+ * checks every name.)
+ */
 export interface RefField {
   readonly kind: 'ref';
-  readonly ref: keyof typeof DEFS;
+  readonly ref: string;
   readonly nullable?: boolean;
   readonly default?: unknown;
 }
@@ -84,7 +88,53 @@ export const DEFS = {
     },
     required: ['utterance_id', 'label', 'status'],
   },
+  /** One tick of a robot's curve in the host view. */
+  CurvePoint: {
+    properties: {
+      tick: { kind: 'integer' },
+      balance: { kind: 'integer' },
+      distance: { kind: 'number', nullable: true },
+    },
+    required: ['tick', 'balance', 'distance'],
+  },
+  /** One robot as the host view shows it. */
+  HostRobot: {
+    properties: {
+      id: { kind: 'integer' },
+      name: { kind: 'string' },
+      learner: { kind: 'string' },
+      voice: { kind: 'string' },
+      live: { kind: 'boolean' },
+      pages: { kind: 'integer' },
+      paused: { kind: 'boolean', nullable: true },
+      teacher: { kind: 'enum', values: TEACHERS, nullable: true },
+      ticks: { kind: 'integer' },
+      contexts: { kind: 'integer' },
+      reward_balance: { kind: 'integer' },
+      rewards: { kind: 'map', values: { kind: 'integer' } },
+      last_distance: { kind: 'number', nullable: true },
+      curve: { kind: 'array', items: { kind: 'ref', ref: 'CurvePoint' } },
+    },
+    required: ['id', 'name', 'learner', 'voice', 'live', 'pages', 'paused', 'teacher', 'ticks', 'contexts', 'reward_balance', 'rewards', 'last_distance', 'curve'],
+  },
 } as const satisfies Record<string, ModelDescription>;
+
+/**
+ * What the host socket `/ws/host` sends every second (the same JSON as `GET /api/host/robots`):
+ * every robot of the server. Not a message of a robot's socket, so not in `MESSAGES`.
+ */
+export const HOST_SNAPSHOT = {
+  tag: 'host',
+  direction: 'server',
+  properties: {
+    time: { kind: 'number' },
+    count: { kind: 'integer' },
+    live: { kind: 'integer' },
+    connections: { kind: 'integer' },
+    data: { kind: 'array', items: { kind: 'ref', ref: 'HostRobot' } },
+  },
+  required: ['time', 'count', 'live', 'connections', 'data'],
+} as const satisfies MessageDescription;
 
 /** Every JSON message, by its model name in the schema. */
 export const MESSAGES = {
@@ -299,6 +349,9 @@ export type UndoAck = Received<Messages['UndoAck']>;
 export type ErrorMessage = Received<Messages['ErrorMessage']>;
 export type StatusMessage = Received<Messages['StatusMessage']>;
 export type RewardRecord = Received<(typeof DEFS)['RewardRecord']>;
+export type CurvePoint = Received<(typeof DEFS)['CurvePoint']>;
+export type HostRobot = Received<(typeof DEFS)['HostRobot']>;
+export type HostSnapshot = Received<typeof HOST_SNAPSHOT>;
 export type ServerMessage = { [N in ServerMessageName]: Received<Messages[N]> }[ServerMessageName];
 export type ServerMessageType = ServerMessage['type'];
 

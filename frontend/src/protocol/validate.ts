@@ -90,8 +90,11 @@ export function validateField(field: Field, value: unknown, path: string): unkno
       for (const [key, item] of Object.entries(value)) out[key] = validateField(field.values, item, `${path}.${key}`);
       return out;
     }
-    case 'ref':
-      return validateModel(DEFS[field.ref], value, path);
+    case 'ref': {
+      const model = (DEFS as Record<string, ModelDescription>)[field.ref];
+      if (model === undefined) fail(path, `described by an unknown model ${show(field.ref)}`);
+      return validateModel(model, value, path);
+    }
   }
 }
 
