@@ -1,18 +1,10 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { ApiError, brainUrl, createRobot, deleteRobot, listRobots, parseGallery, parsePbTokens, parseVowels } from './rest';
+import { fakeFetch } from './fake-fetch';
 import { Tokens } from './tokens';
 
 const shared = (name: string) => JSON.parse(readFileSync(new URL(`../../../shared/${name}`, import.meta.url), 'utf8'));
-
-function fakeFetch(status: number, body: unknown) {
-  const calls: { url: string; init: RequestInit }[] = [];
-  const f = async (url: RequestInfo | URL, init: RequestInit = {}) => {
-    calls.push({ url: String(url), init });
-    return new Response(JSON.stringify(body), { status, headers: { 'Content-Type': 'application/json' } });
-  };
-  return { fetch: f as typeof fetch, calls };
-}
 
 describe('REST client', () => {
   it('creates a robot with a JSON POST and reads it back', async () => {

@@ -88,6 +88,9 @@ async function json(path: string, init: RequestInit, options: ApiOptions, robotI
   }
 }
 
+/** A JSON answer of `path` (for the other API modules: host.ts), presenting the page's token. */
+export { json as requestJson };
+
 // ------------------------------------------------------------------ robots
 export interface Robot {
   id: number;

@@ -42,6 +42,30 @@ describe('Tokens', () => {
     expect(make('http://school:8000/?token=t').shown).toEqual(['/']);
   });
 
+  it('takes it from the fragment too (#token=, never sent to the server), and out of the address bar', () => {
+    const session = new MemoryStore();
+    const { tokens, shown } = make('http://school:8000/?view=host#token=h0st&x=1', session);
+    expect(tokens.pageToken).toBe('h0st');
+    expect(shown).toEqual(['/?view=host#x=1']);
+    expect(make('http://school:8000/?view=host', session).tokens.pageToken).toBe('h0st');
+    expect(make('http://school:8000/#token=t').shown).toEqual(['/']);
+  });
+
+  it('takes a typed token, refuses one that cannot be a token, and forgets a refused one', () => {
+    const session = new MemoryStore();
+    const { tokens } = make('http://school:8000/?view=host', session);
+    expect(tokens.usePageToken('  typed-token \n')).toBe(true);
+    expect(tokens.pageToken).toBe('typed-token');
+    expect(tokens.headers()).toEqual({ Authorization: 'Bearer typed-token' });
+    expect(make('http://school:8000/', session).tokens.pageToken).toBe('typed-token'); // kept for the tab
+    for (const bad of ['', '   ', 'two words', 'x'.repeat(257)]) expect(tokens.usePageToken(bad)).toBe(false);
+    expect(tokens.pageToken).toBe('typed-token');
+    tokens.clearPageToken();
+    expect(tokens.pageToken).toBeNull();
+    expect(tokens.headers()).toEqual({});
+    expect(make('http://school:8000/', session).tokens.pageToken).toBeNull();
+  });
+
   it('prefers a robot’s own token, per server, and forgets one that was refused', () => {
     const local = new MemoryStore();
     const { tokens } = make('http://school:8000/?token=host', new MemoryStore(), local);

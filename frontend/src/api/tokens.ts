@@ -2,8 +2,10 @@
  * Access tokens, as the page presents them (the server decides what they open).
  *
  * - The **page token** comes with the page's address, `?token=…` (a join link, or the host's
- *   own token). It is read once, then taken out of the address bar (a projector must not show
- *   it) and kept for the tab in sessionStorage.
+ *   own token) or its fragment, `#token=…` (which the browser never sends to the server, so no
+ *   access log sees it). It is read once, then taken out of the address bar (a projector must not
+ *   show it) and kept for the tab in sessionStorage. The host page's token field sets it too
+ *   (`usePageToken`), and a page token the server refused can be dropped (`clearPageToken`).
  * - A **robot token** is what creating or importing a robot answers with (`token`, given once).
  *   It is kept in localStorage, per server and robot, so the student can come back to their robot.
  * - `tokenFor(robot)`: that robot's token if known, else the page token, else none. REST calls
@@ -41,21 +43,33 @@ export class Tokens {
     this.env = env;
     const url = new URL(env.href);
     this.prefix = `babbler.robotToken.${url.host}.`;
-    const fromUrl = url.searchParams.get('token');
-    if (fromUrl !== null && fromUrl !== '' && fromUrl.length <= MAX_TOKEN_CHARS) {
-      this.page = fromUrl;
-      safe(() => env.session?.setItem(PAGE_KEY, fromUrl));
-    } else {
+    const inQuery = url.searchParams.get('token');
+    const inFragment = new URLSearchParams(url.hash.slice(1)).get('token');
+    const fromUrl = inQuery ?? inFragment;
+    this.page = null;
+    if (fromUrl === null || !this.usePageToken(fromUrl)) {
       this.page = safe(() => env.session?.getItem(PAGE_KEY) ?? null) ?? null;
     }
     if (fromUrl !== null) {
-      // Drop token=… and keep the other parameters exactly as written (`?probe` stays `?probe`).
-      const rest = url.search
-        .slice(1)
-        .split('&')
-        .filter((part) => part !== '' && !part.startsWith('token='));
-      env.replaceUrl(url.pathname + (rest.length > 0 ? `?${rest.join('&')}` : '') + url.hash);
+      const search = withoutToken(url.search);
+      const hash = withoutToken(url.hash);
+      env.replaceUrl(url.pathname + (search === '' ? '' : `?${search}`) + (hash === '' ? '' : `#${hash}`));
     }
+  }
+
+  /** Take `token` as the page's token (kept for the tab); false (and no change) if it is not one. */
+  usePageToken(token: string): boolean {
+    const trimmed = token.trim();
+    if (trimmed === '' || trimmed.length > MAX_TOKEN_CHARS || /\s/.test(trimmed)) return false;
+    this.page = trimmed;
+    safe(() => this.env.session?.setItem(PAGE_KEY, trimmed));
+    return true;
+  }
+
+  /** Forget the page's token (the server refused it). */
+  clearPageToken(): void {
+    this.page = null;
+    safe(() => this.env.session?.removeItem(PAGE_KEY));
   }
 
   /** The token of the page's address, if any. */
@@ -98,6 +112,15 @@ export class Tokens {
     if (!token) return path;
     return `${path}${path.includes('?') ? '&' : '?'}token=${encodeURIComponent(token)}`;
   }
+}
+
+/** A query or fragment (with or without its `?`/`#`) without token=…, the other parts exactly as written. */
+function withoutToken(part: string): string {
+  return part
+    .replace(/^[?#]/, '')
+    .split('&')
+    .filter((p) => p !== '' && !p.startsWith('token='))
+    .join('&');
 }
 
 /** Storage may be missing or refuse (private windows, quotas): never let that break the page. */

@@ -55,7 +55,7 @@ export function vowelColor(vowel: string): string {
 
 export const PLOT_CONFIG: Partial<Config> = { displayModeBar: false, responsive: true, displaylogo: false };
 
-function axis(title: string, extra: Record<string, unknown> = {}): Record<string, unknown> {
+export function axis(title: string, extra: Record<string, unknown> = {}): Record<string, unknown> {
   return {
     title: { text: title, font: { size: 16 } },
     gridcolor: COLORS.grid,
