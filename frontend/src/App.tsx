@@ -1,5 +1,6 @@
 import { useCallback, useEffect, useState, useSyncExternalStore } from 'react';
 import { getRobot, listRobots, type Robot } from './api/rest';
+import { AccessNotice } from './components/AccessNotice';
 import { Gallery } from './components/Gallery';
 import { Plots } from './components/Plots';
 import { RobotPanel } from './components/RobotPanel';
@@ -11,6 +12,7 @@ import { TeachPanel } from './components/TeachPanel';
 import { TeachingController } from './teaching/controller';
 import { robotFromUrl } from './diagnostics';
 import { keyAction, SHORTCUT_LABELS } from './teaching/keyboard';
+import { HOST_VIEW_PATH } from './view';
 
 export function App() {
   const [controller] = useState(() => new TeachingController());
@@ -103,8 +105,12 @@ export function App() {
         <h1>Babbler</h1>
         <StatusLine />
         <SessionStatus snap={snap} />
+        <a className="button-link header-link" href={HOST_VIEW_PATH} data-testid="host-view-link">
+          Host view
+        </a>
       </header>
       <main className="main">
+        <AccessNotice />
         <div className="stage">
           <TeachPanel
             controller={controller}

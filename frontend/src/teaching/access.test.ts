@@ -1,0 +1,22 @@
+import { describe, expect, it } from 'vitest';
+import { accessProblem } from './access';
+
+const strict = { tokensRequired: true, openCreation: true };
+
+describe('accessProblem', () => {
+  it('says nothing where tokens are optional, or when the page has one', () => {
+    expect(accessProblem({ tokensRequired: false, openCreation: true }, null, 3, null)).toBeNull();
+    expect(accessProblem(strict, 'join-token', 3, 'join-token')).toBeNull();
+    expect(accessProblem(strict, null, 3, 'kept-robot-token')).toBeNull(); // a robot made in this browser
+  });
+
+  it('names the robot that needs its token, and what the student can still do', () => {
+    expect(accessProblem(strict, null, 3, null)).toBe(
+      'Robot 3 needs its access token, and this page has none. Open Babbler from the join link your teacher gave you ' +
+        '(it looks like /?robot=3&token=…). You can still create a new robot below: this browser keeps its token.',
+    );
+    expect(accessProblem({ tokensRequired: true, openCreation: false }, null, null, null)).toBe(
+      'This server requires an access token, and this page has none. Open Babbler from the join link your teacher gave you (it looks like /?robot=3&token=…).',
+    );
+  });
+});
