@@ -2,12 +2,15 @@
 
 - ``server`` (session): ``python -m babbler serve`` on 127.0.0.1 and a free port, with a fresh
   database in a temporary folder; it needs ``frontend/dist`` (``make install`` builds it).
+- ``strict_server`` (module): the same with tokens required (``BABBLER_REQUIRE_TOKENS=true``, as in
+  a classroom) and a host token the test knows (``BABBLER_HOST_TOKEN``); pages reach it by absolute URL.
 - ``base_url`` (session): the server's address, so ``page.goto("/")`` works (pytest-playwright
   passes it to every browser context).
 - ``browser_type_launch_args`` (session): /usr/bin/chromium (Playwright's own browser download
   cannot work here) with a fake microphone that plays ``fake_mic`` and autoplay allowed.
-- ``watch`` (per test): records console errors, uncaught page errors, failed responses and any
-  request that leaves the server's origin; ``watch.assert_clean()`` fails the test on any of them.
+- ``watch`` (per test; ``watch_page(page, origin)`` for another server): records console errors,
+  uncaught page errors, failed responses and any request that leaves the server's origin;
+  ``watch.assert_clean()`` fails the test on any of them.
 - ``shot`` (per test): saves a full-page screenshot as ``test-results/e2e/<name>.png`` (of the
   test's ``page``, or of the page it is given).
 - ``vowel_mic`` (session): a WAV of the vowel /a/ (``babbler.mouth.render_vowel``), then silence;
@@ -19,6 +22,7 @@
 from __future__ import annotations
 
 import os
+import secrets
 import socket
 import subprocess
 import sys
@@ -27,6 +31,7 @@ import urllib.error
 import urllib.request
 import wave
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -148,16 +153,16 @@ class Server:
         return self.log.read_text(errors="replace") if self.log.exists() else ""
 
 
-@pytest.fixture(scope="session")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    """The real app (`babbler serve`) on a free port with a throw-away database."""
+@contextmanager
+def serve(tmp: Path, env: dict[str, str] | None = None) -> Iterator[Server]:
+    """`babbler serve` on 127.0.0.1 and a free port with a throw-away database in ``tmp``, the
+    ``BABBLER_*`` variables of ``env`` added; stopped on exit."""
     if not (FRONTEND_DIST / "index.html").is_file():
         pytest.fail(f"{FRONTEND_DIST}/index.html is missing: the page is not built. Run `make install` first.")
-    tmp = tmp_path_factory.mktemp("server")
     port = _free_port()
     url = f"http://127.0.0.1:{port}"
     log = tmp / "server.log"
-    env = {**os.environ, "BABBLER_FRONTEND_DIST": str(FRONTEND_DIST), "PYTHONUNBUFFERED": "1"}
+    env = {**os.environ, "BABBLER_FRONTEND_DIST": str(FRONTEND_DIST), "PYTHONUNBUFFERED": "1", **(env or {})}
     cmd = [sys.executable, "-m", "babbler", "serve", "--host", "127.0.0.1", "--port", str(port),
            "--db", str(tmp / "test.sqlite3")]
     with log.open("wb") as out:
@@ -185,6 +190,35 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait(5)
+
+
+@pytest.fixture(scope="session")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    """The real app (`babbler serve`) on a free port with a throw-away database."""
+    with serve(tmp_path_factory.mktemp("server")) as srv:
+        yield srv
+
+
+@dataclass(frozen=True)
+class StrictServer:
+    """A server that requires tokens even on loopback (``BABBLER_REQUIRE_TOKENS=true``)."""
+
+    server: Server
+    host_token: str
+
+    @property
+    def url(self) -> str:
+        return self.server.url
+
+
+@pytest.fixture(scope="module")
+def strict_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[StrictServer]:
+    """The real app in a classroom's access mode: every robot route and socket needs a token, and the
+    host token is known to the test (``BABBLER_HOST_TOKEN``)."""
+    host_token = secrets.token_urlsafe(24)
+    env = {"BABBLER_REQUIRE_TOKENS": "true", "BABBLER_HOST_TOKEN": host_token}
+    with serve(tmp_path_factory.mktemp("strict-server"), env) as srv:
+        yield StrictServer(server=srv, host_token=host_token)
 
 
 @pytest.fixture(scope="session")
@@ -252,9 +286,9 @@ class Watch:
         assert self.foreign_requests == [], "requests that left the app's own server"
 
 
-@pytest.fixture
-def watch(page: Page, server: Server) -> Watch:
-    w = Watch(origin=server.url)
+def watch_page(page: Page, origin: str) -> Watch:
+    """A :class:`Watch` of ``page`` (and its context) against the server at ``origin``."""
+    w = Watch(origin=origin)
     page.on("console", w.on_console)
     page.on("pageerror", lambda error: w.page_errors.append(str(error)))
     # On the context, not the page, so that popups and workers count too. (An AudioWorklet's
@@ -262,6 +296,11 @@ def watch(page: Page, server: Server) -> Watch:
     page.context.on("request", w.on_request)
     page.context.on("response", w.on_response)
     return w
+
+
+@pytest.fixture
+def watch(page: Page, server: Server) -> Watch:
+    return watch_page(page, server.url)
 
 
 @pytest.fixture

@@ -22,7 +22,7 @@ export function HostTokenForm({ reason, onToken }: Props) {
 
   return (
     <section className="card host-token" aria-labelledby={`${id}-title`}>
-      <h2 id={`${id}-title`}>Host token</h2>
+      <h2 id={`${id}-title`}>Host access</h2>
       {reason !== null && (
         <p className="error" role="alert" data-testid="host-error">
           {reason}

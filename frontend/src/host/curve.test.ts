@@ -39,5 +39,7 @@ describe('curveFigure', () => {
     expect(curveFigure({ kind: 'balance', x: [5], y: [1] }).data[0]).toMatchObject({ mode: 'markers' });
     const empty = curveFigure({ kind: 'balance', x: [], y: [] });
     expect((empty.layout.annotations as { text: string }[])[0].text).toBe('no ticks yet');
+    expect((empty.layout.xaxis as { visible: boolean }).visible).toBe(false);
+    expect((curveFigure({ kind: 'balance', x: [5], y: [1] }).layout.yaxis as { visible: boolean }).visible).toBe(true);
   });
 });

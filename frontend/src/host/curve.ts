@@ -38,6 +38,7 @@ export const CURVE_HEIGHT = 150;
 
 export function curveFigure(series: CurveSeries): Figure {
   const distance = series.kind === 'distance';
+  const empty = series.x.length === 0;
   const trace = {
     type: 'scatter',
     mode: series.x.length === 1 ? 'markers' : 'lines',
@@ -56,15 +57,16 @@ export function curveFigure(series: CurveSeries): Figure {
     font: { family: 'DejaVu Sans, Liberation Sans, sans-serif', size: 13, color: COLORS.text },
     margin: { l: 52, r: 10, t: 8, b: 34 },
     showlegend: false,
-    xaxis: axis('', { tickfont: { size: 13 }, nticks: 5 }),
+    xaxis: axis('', { tickfont: { size: 13 }, nticks: 5, visible: !empty }),
     yaxis: axis(distance ? 'distance' : 'good − bad', {
       tickfont: { size: 13 },
       nticks: 4,
+      visible: !empty,
       title: { text: distance ? 'distance' : 'good − bad', font: { size: 13 } },
       ...(distance ? { rangemode: 'tozero' } : { zeroline: true }),
     }),
     annotations:
-      series.x.length === 0
+      empty
         ? [{ text: 'no ticks yet', showarrow: false, xref: 'paper', yref: 'paper', x: 0.5, y: 0.5, font: { size: 15, color: COLORS.text } }]
         : [],
     uirevision: series.kind,
