@@ -61,6 +61,7 @@ def test_serve_says_what_access_it_demands() -> None:
     assert "tokens are optional" in home and HOST_TOKEN in home and "BABBLER_HOST_TOKEN" in home
     classroom = "\n".join(access_lines(Settings(host="0.0.0.0"), HOST_TOKEN, token_from_env=False))
     assert "TOKENS REQUIRED" in classroom and HOST_TOKEN in classroom and "new this start" in classroom
+    assert f":8000/?view=host#token={HOST_TOKEN}" in classroom and f"http://127.0.0.1:8000/?view=host#token={HOST_TOKEN}" in home
     careless = "\n".join(access_lines(Settings(host="0.0.0.0", require_tokens=False), HOST_TOKEN, False))
     assert "WARNING" in careless
 

@@ -6,7 +6,7 @@ At start it prints where it listens, what access it demands and the host token:
   optional (a request without one passes; a token that is sent is still checked);
 - bound to any other address (``--host 0.0.0.0``, ``make run HOST=0.0.0.0``): a classroom;
   tokens are mandatory — each robot opens with its own token (its join link), the host
-  view with the host token.
+  view with the host token (the printed link ``/?view=host#token=…`` opens the host page).
 
 The host token is ``BABBLER_HOST_TOKEN`` when set (it then survives restarts), else a new
 random one each start. ``BABBLER_REQUIRE_TOKENS=true|false`` overrides the choice above.
@@ -81,6 +81,8 @@ def access_lines(settings: Settings, host_token: str, token_from_env: bool) -> l
                      "(BABBLER_REQUIRE_TOKENS=false): anyone on the network can act on any robot.")
     kept = "from BABBLER_HOST_TOKEN" if token_from_env else "new this start; set BABBLER_HOST_TOKEN to keep one"
     lines.append(f"Host token: {host_token}  ({kept})")
+    shown = (_lan_address() or "127.0.0.1") if host in ("0.0.0.0", "::") else host
+    lines.append(f"Host page (the projector): http://{shown}:{port}/?view=host#token={host_token}")
     lines.append(f"Host view API: GET http://{host}:{port}/api/host/robots and the socket /ws/host "
                  "(Authorization: Bearer <host token>)")
     return lines
