@@ -153,3 +153,31 @@ def test_strict_tokens_student_pages_and_the_host_view(page: Page, strict_server
     wrong.keyboard.press("Enter")
     expect(wrong.get_by_test_id("host-feed-mode")).to_have_text("live", timeout=15_000)
     expect(wrong.get_by_test_id(f"host-robot-{demo['id']}")).to_be_visible()
+
+
+def test_the_host_view_polls_while_its_socket_is_down(page: Page, strict_server: StrictServer, demo_robot, shot) -> None:
+    """With /ws/host closed at once (code 1011, retried), the page says it is polling and still follows the robots."""
+    strict = strict_server
+    demo, _ = demo_robot
+    closed: list[str] = []
+
+    def close_at_once(ws) -> None:
+        closed.append(ws.url)
+        ws.close(code=1011, reason="test: the host socket is down")
+
+    page.route_web_socket(re.compile(r".*/ws/host$"), close_at_once)
+    watch = watch_page(page, strict.url)
+    page.goto(f"{strict.url}/?view=host#token={strict.host_token}")
+    expect(page.get_by_test_id("host-feed-mode")).to_have_text("polling", timeout=15_000)
+    expect(page.get_by_test_id("host-feed")).to_contain_text("polling every 2 s")
+    ticks = page.get_by_test_id(f"host-robot-{demo['id']}").get_by_test_id("host-robot-ticks")
+    expect(ticks).to_be_visible()
+    first = int(ticks.inner_text())
+    deadline = time.monotonic() + 15
+    while int(ticks.inner_text()) <= first and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert int(ticks.inner_text()) > first, "the polled snapshots follow the robot"
+    assert len(closed) >= 1
+    expect(page.get_by_test_id("host-feed-mode")).to_have_text("polling")
+    shot("host-view-polling", page, full_page=False)
+    assert watch.page_errors == [] and watch.failed_responses == [] and watch.foreign_requests == []

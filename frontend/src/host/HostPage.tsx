@@ -33,18 +33,20 @@ export function HostPage() {
 
   useEffect(() => {
     let live = true;
+    let retry: ReturnType<typeof setTimeout> | undefined;
     const load = () =>
       fetchAccess().then(
         (info) => live && (setAccess(info), setAccessError(null)),
         (error: unknown) => {
           if (!live) return;
           setAccessError(error instanceof Error ? error.message : String(error));
-          setTimeout(load, 3000);
+          retry = setTimeout(load, 3000);
         },
       );
     void load();
     return () => {
       live = false;
+      clearTimeout(retry);
     };
   }, []);
 
@@ -86,6 +88,7 @@ export function HostPage() {
   }, []);
 
   const asking = needsToken || refusal !== null;
+  const explained = status.detail !== '' && status.mode !== 'live';
   const robots = board?.robots ?? [];
 
   return (
@@ -93,12 +96,6 @@ export function HostPage() {
       <header className="header">
         <h1>Babbler — host view</h1>
         <StatusLine />
-        <p className={`status feed-${status.mode}`} role="status" data-testid="host-feed">
-          <span className="feed-mode" data-testid="host-feed-mode">
-            {FEED_TEXT[status.mode]}
-          </span>
-          {status.detail !== '' && status.mode !== 'live' && <> — {status.detail}</>}
-        </p>
         {board !== null && !asking && (
           <p className="status" data-testid="host-counts">
             {robots.length} robot{robots.length === 1 ? '' : 's'} · {board.live} live · {board.connections} connection{board.connections === 1 ? '' : 's'}
@@ -107,6 +104,12 @@ export function HostPage() {
         <a className="button-link header-link" href={TEACHING_PATH} data-testid="teaching-link">
           Teaching page
         </a>
+        <p className={`status feed-${status.mode}${explained ? ' feed-explained' : ''}`} role="status" data-testid="host-feed">
+          <span className="feed-mode" data-testid="host-feed-mode">
+            {FEED_TEXT[status.mode]}
+          </span>
+          {explained && <> — {status.detail}</>}
+        </p>
       </header>
       <main className="main host-main">
         {accessError !== null && access === null && (

@@ -66,7 +66,8 @@ describe('robot status words', () => {
     expect(robotStatus(hostRobot(1, { live: true, pages: 1, paused: false }))).toBe('live');
     expect(robotStatus(hostRobot(1, { live: true, pages: 1, paused: true }))).toBe('live, paused');
     expect(teacherText(hostRobot(1))).toBeNull();
-    expect(teacherText(hostRobot(1, { teacher: 'human' }))).toBe('a student');
-    expect(teacherText(hostRobot(1, { teacher: 'stage2' }))).toBe('synthetic (stage2)');
+    expect(teacherText(hostRobot(1, { live: true, teacher: 'human' }))).toBe('a student');
+    expect(teacherText(hostRobot(1, { live: true, teacher: 'stage2' }))).toBe('synthetic (stage2)');
+    expect(teacherText(hostRobot(1, { live: false, teacher: 'stage2' }))).toBeNull(); // its page left
   });
 });

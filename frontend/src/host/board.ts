@@ -92,8 +92,9 @@ export function robotStatus(robot: HostRobot): string {
   return robot.paused ? 'live, paused' : 'live';
 }
 
-/** Who teaches a live robot, in words (null when not live). */
+/** Who teaches a live robot, in words (null when not live: a robot waiting for its page to come back keeps its teacher). */
 export function teacherText(robot: HostRobot): string | null {
+  if (!robot.live) return null;
   switch (robot.teacher) {
     case null:
       return null;
