@@ -104,10 +104,10 @@ export function App() {
       <header className="header">
         <h1>Babbler</h1>
         <StatusLine />
-        <SessionStatus snap={snap} />
         <a className="button-link header-link" href={HOST_VIEW_PATH} data-testid="host-view-link">
           Host view
         </a>
+        <SessionStatus snap={snap} />
       </header>
       <main className="main">
         <AccessNotice />

@@ -118,8 +118,9 @@ def test_strict_tokens_student_pages_and_the_host_view(page: Page, strict_server
     host.wait_for_timeout(400)
     shot("host-view-1920", host, full_page=False)
 
-    # A new join link for Ada: shown to copy, and it opens her robot.
-    ada_card.get_by_test_id("host-issue-token").click()
+    # A new join link for Ada (from the keyboard): shown to copy, and it opens her robot.
+    ada_card.get_by_test_id("host-issue-token").focus()
+    host.keyboard.press("Enter")
     link = ada_card.get_by_test_id("join-link-url")
     expect(link).to_have_value(re.compile(rf"^{re.escape(strict.url)}/\?robot={student['id']}&token=[\w-]+$"))
     new_token = link.input_value().rsplit("token=", 1)[1]
@@ -180,4 +181,7 @@ def test_the_host_view_polls_while_its_socket_is_down(page: Page, strict_server:
     assert len(closed) >= 1
     expect(page.get_by_test_id("host-feed-mode")).to_have_text("polling")
     shot("host-view-polling", page, full_page=False)
+    page.set_viewport_size({"width": 1280, "height": 720})
+    page.wait_for_timeout(400)
+    shot("host-view-1280x720", page, full_page=False)
     assert watch.page_errors == [] and watch.failed_responses == [] and watch.foreign_requests == []

@@ -101,7 +101,7 @@ export function HostPage() {
             {robots.length} robot{robots.length === 1 ? '' : 's'} · {board.live} live · {board.connections} connection{board.connections === 1 ? '' : 's'}
           </p>
         )}
-        <a className="button-link header-link" href={TEACHING_PATH} data-testid="teaching-link">
+        <a className="button-link header-link end" href={TEACHING_PATH} data-testid="teaching-link">
           Teaching page
         </a>
         <p className={`status feed-${status.mode}${explained ? ' feed-explained' : ''}`} role="status" data-testid="host-feed">
