@@ -236,7 +236,9 @@ def test_the_microphone_gives_the_robot_a_context(vowel_page: Page, shot, server
 
 
 def test_synthetic_teacher_demo(page: Page, watch, shot, api) -> None:
-    robot = api.create_robot("Demo")
+    # A child's voice (the app's default): its learner homes in on /a/ within ~40 answers; a man's
+    # needs ~80 (his vowels lie closer to his rest posture relative to the babbling prior's width).
+    robot = api.create_robot("Demo", voice="child")
     page.goto(f"/?probe&robot={robot['id']}")
     start(page)
     # The classroom demo: a synthetic teacher for /a/, no errors, fast ticks.
@@ -256,7 +258,10 @@ def test_synthetic_teacher_demo(page: Page, watch, shot, api) -> None:
     wait_js(page, f"{PROBE}.states.filter(s => s.distance !== null).length >= 2", timeout=15_000)
     wait_js(page, "(document.getElementById('plot-convergence').data || []).some(t => t.uid === 'dist-a')", timeout=5_000)
     early = sum(trace_points(page, "plot-convergence"))
-    wait_js(page, f"{PROBE}.states.at(-1).tick >= {first_tick + 60}", timeout=30_000)
+    # A synthetic reward comes after the 1 s utterance has played, so 0.1 s ticks still give about
+    # one judged answer per 1.2 s; the learner straddles its target before homing in (about 50 answers).
+    wait_js(page, f"{PROBE}.states.filter(s => s.tick > {first_tick} && s.distance !== null).length >= 48",
+            timeout=90_000)
     page.wait_for_timeout(400)  # the charts redraw at most 4 times a second
     late = sum(trace_points(page, "plot-convergence"))
     assert late > early, "the convergence curve grows with the ticks"
@@ -275,11 +280,10 @@ def test_synthetic_teacher_demo(page: Page, watch, shot, api) -> None:
     print(f"\nsynthetic /a/ demo, {len(states)} ticks at 0.1 s: {len(distances)} judged utterances, "
           f"distance {distances[0]:.3f} → {distances[-1]:.3f} (mean of first third {head:.3f}, last third {tail:.3f}), "
           f"contexts {sorted({s['context_id'] for s in states if s['distance'] is not None})}")
+    print(" ".join(f"{s['context_id']}:{s['distance']:.2f}" for s in states if s["distance"] is not None))
     assert probe(page, "protocolErrors") == [] and probe(page, "serverErrors") == []
     watch.assert_clean()
-    if not tail < head:
-        pytest.xfail(f"server side: under the stage2 teacher the distance to /a/ did not fall "
-                     f"({head:.3f} → {tail:.3f}); the page showed it faithfully")
+    assert tail < head, f"under the stage-2 teacher the distance to /a/ fell ({head:.3f} → {tail:.3f})"
 
 
 def test_keyboard_alone_and_the_latency_from_a_reward_to_the_next_utterance(page: Page, watch, shot) -> None:

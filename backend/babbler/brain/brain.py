@@ -37,6 +37,7 @@ import numpy as np
 
 from babbler import learners as learner_registry
 from babbler.body import Body
+from babbler.brain.babbling import learner_options
 from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
 from babbler.memory.tree import IHDRTree
 
@@ -57,6 +58,8 @@ class BrainConfig:
             prompts (≥ 5.5), measured on the child robot hearing a man's five vowels.
         reward_window: seconds after an utterance during which its reward is applied.
         leaf_cap: IHDR prototypes per leaf.
+        babbling: start each context's learner with the babbling prior around the rest
+            posture (:mod:`.babbling`) when the learner takes one.
     """
 
     learner: str = "default"
@@ -65,9 +68,15 @@ class BrainConfig:
     delta: float = 3.5
     reward_window: float = 3.0
     leaf_cap: int = 200
+    babbling: bool = True
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
+
+    @classmethod
+    def from_dict(cls, values: dict[str, Any]) -> "BrainConfig":
+        """Inverse of :meth:`to_dict`; a config saved before ``babbling`` existed had none (False)."""
+        return cls(**{"babbling": False, **values})
 
 
 @dataclass(frozen=True)
@@ -158,13 +167,15 @@ class Brain:
         # The mouth holds its last action while the robot hears itself, and rests otherwise.
         mouth = self.last_action if hearing_self and self.last_action is not None else self.body.rest_action
         raw = np.concatenate([ear, mouth]).astype(np.float32)
-        self.normalizer.observe(ear, mouth)
         if hearing_self:
             return TickResult(tick, None, False, None, None, raw, "own voice")
-
         found = self.memory.update(self.normalizer.normalize(ear, mouth))
         context_id = int(found.prototype_id)
         if found.is_new:
+            # The scales follow the *distinct* contexts the memory holds (see .context): a sound
+            # heard again and again (silence above all) must not move the metric under which
+            # its own prototype was stored, nor may the robot's own babble.
+            self.normalizer.observe(ear, mouth)
             self.learners[context_id] = self._new_learner(context_id)
             return TickResult(tick, context_id, True, None, None, raw, "new context")
         learner = self.learners[context_id]
@@ -180,7 +191,8 @@ class Brain:
     def _new_learner(self, context_id: int) -> learner_registry.Learner:
         seed = int(np.random.SeedSequence([self.config.seed, context_id]).generate_state(1)[0])
         return learner_registry.create(
-            self.config.learner, dim=10, start=self.body.rest_action, seed=seed, repair=self.body.repair
+            self.config.learner, dim=10, start=self.body.rest_action, seed=seed, repair=self.body.repair,
+            **learner_options(self.config.learner, self.config.babbling),
         )
 
     # ---------------------------------------------------------------- rewards
@@ -253,7 +265,7 @@ class Brain:
     def from_state_dict(cls, state: dict[str, Any]) -> "Brain":
         """Rebuild a brain; raises ValueError with a reason on any inconsistency."""
         validate_brain_tree(state)
-        config = BrainConfig(**state["config"])
+        config = BrainConfig.from_dict(state["config"])
         body = Body(config.voice)
         brain = cls(
             config=config,
@@ -277,7 +289,8 @@ class Brain:
 
 
 _CONFIG_TYPES = {"learner": str, "voice": str, "seed": int, "delta": (int, float), "reward_window": (int, float),
-                 "leaf_cap": int}
+                 "leaf_cap": int, "babbling": bool}
+_CONFIG_OPTIONAL = frozenset({"babbling"})
 
 
 def validate_brain_tree(state: Any) -> None:
@@ -295,10 +308,10 @@ def validate_brain_tree(state: Any) -> None:
         if not isinstance(state.get(key), kind) or isinstance(state.get(key), bool):
             raise ValueError(f"brain field {key!r} is missing or not a {kind.__name__}")
     config = state["config"]
-    if set(config) != set(_CONFIG_TYPES):
-        raise ValueError(f"brain config must have exactly the keys {sorted(_CONFIG_TYPES)}")
+    if not set(_CONFIG_TYPES) - _CONFIG_OPTIONAL <= set(config) <= set(_CONFIG_TYPES):
+        raise ValueError(f"brain config must have the keys {sorted(_CONFIG_TYPES)} ({', '.join(sorted(_CONFIG_OPTIONAL))} optional)")
     for key, kind in _CONFIG_TYPES.items():
-        if not isinstance(config[key], kind) or isinstance(config[key], bool):
+        if key in config and (not isinstance(config[key], kind) or (isinstance(config[key], bool) and kind is not bool)):
             raise ValueError(f"brain config {key!r} has the wrong type")
     if config["learner"] not in learner_registry.names():
         raise ValueError(f"brain config names unknown learner {config['learner']!r}")

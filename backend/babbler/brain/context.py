@@ -15,9 +15,19 @@ Units that follow (the IHDR novelty threshold δ = 7.0 lives in them): two indep
 random contexts are about ``sqrt(2 · 725) ≈ 38`` apart; δ = 7 is a ball of about a fifth
 of that spread. The statistics start from a prior (thesis: "the variance of both the sets is estimated by
 simulation data") worth ``prior_weight`` observations and then follow every context
-heard (thesis: "in later course this can be done on the fly"). The prior weight keeps the
-scales nearly frozen early on, so δ does not silently change meaning while the tree
-fills; the statistics and centres are part of the brain and saved with it.
+observed (thesis: "in later course this can be done on the fly"); the statistics and
+centres are part of the brain and saved with it.
+
+What is observed, and why the prior weighs 2000 observations: a stored prototype keeps
+the scale it was normalised with, so a scale that drifts by a fraction ``f`` moves every
+new query of the same sound by ``f`` times its distance from the centre (about 25 units for
+a vowel prompt, over 100 for silence, which lies far from the vowels' calibration mean).
+Observing every tick made repeated silence inflate the ear variance by ~0.5 % a tick (its
+squared distance from the running mean is many times the total variance): ten ticks of
+silence became a new context, and a stage-2 lesson's prompt became two. So the brain
+observes only the contexts that become *new* prototypes — the running variance of the
+distinct situations the memory holds — and the calibration prior counts as 2000 of
+them, so the scales move by well under a per cent per hundred new contexts.
 """
 
 from __future__ import annotations
@@ -94,7 +104,7 @@ class ContextNormalizer:
         self,
         ear_prior: tuple[np.ndarray, np.ndarray],
         mouth_prior: tuple[np.ndarray, np.ndarray],
-        prior_weight: float = 200.0,
+        prior_weight: float = 2000.0,
         mouth_center: np.ndarray | None = None,
     ) -> None:
         self.ear = RunningVariance(ear_prior[0], ear_prior[1], prior_weight)

@@ -123,7 +123,7 @@ class TeachingSession:
         judgement = None
         if result.action is not None:
             audio = self.brain.body.utter(result.action, seed=result.utterance_id)
-            judgement = self.teacher.judge(result.action, audio)
+            judgement = self.teacher.judge(result.action, audio, context=result.context_id)
             self.air, self.air_is_self, self.air_cue = audio, self.teacher.ear_on, None
             if judgement.label is not None:
                 arrival = self.now + self.brain.body.utterance_seconds + judgement.delay

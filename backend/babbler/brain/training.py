@@ -73,7 +73,7 @@ def reopen_session(store: Store, robot_id: int) -> TeachingSession:
     if not sessions or checkpoint is None:
         raise ValueError(f"robot {robot_id} has no session with a checkpoint to resume")
     record = sessions[-1]
-    config = BrainConfig(**robot.config)
+    config = BrainConfig.from_dict(robot.config)
     brain = Brain.create(config)
     teacher = create_teacher(record.teacher, brain.body, tuple(record.config["vowels"]), seed=config.seed,
                              error=record.config["error"], abstain=record.config["abstain"],

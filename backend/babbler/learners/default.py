@@ -56,6 +56,16 @@ gate : float in (0, 1], default 0.5
     ``gate · probe_threshold``.
 max_history : int >= 1, default 600
     Stop replaying the episode beyond this many utterances.
+prior_width : float in (0, 0.5], (dim,) such floats, or None, default None
+    None: every coordinate of the target is a priori uniform on the box (ST-1 draws the
+    start independently of the target). A number ``w``: a *developmental* prior — the
+    target is expected near the start, with ``prior_mass`` of each coordinate's interior
+    density on ``[start_j - w_j, start_j + w_j]`` (the rest spread over the box). The robot's
+    brain uses it: a vocal tract babbles around its rest posture first, which keeps the
+    first moves out of silence and nasal plateaus where a listening teacher's answers
+    are ties (Bad/None then carry no direction).
+prior_mass : float in (0, 1), default 0.8
+    See ``prior_width``.
 """
 
 from __future__ import annotations
@@ -99,7 +109,8 @@ class DefaultLearner(Learner):
                  face_atom: float = 0.2, model_prior: tuple[float, float, float] = (0.4, 0.2, 0.4),
                  probe_threshold: float = 0.3, min_step: float = 0.5, step_gain: float = 3.0,
                  draws_per_error: int = 20, refresh_every: int = 5, gate: float = 0.5,
-                 max_history: int = 600) -> None:
+                 max_history: int = 600, prior_width: float | tuple[float, ...] | None = None,
+                 prior_mass: float = 0.8) -> None:
         super().__init__(dim, start, seed, repair)
         self.errors = tuple(_check("each error rate", e, 0.0, 0.6, low_open=True) for e in errors)
         self.error_prior = tuple(_check("each error_prior weight", w, 0.0, math.inf, low_open=True)
@@ -115,8 +126,18 @@ class DefaultLearner(Learner):
         self.refresh_every = int(_check("refresh_every", refresh_every, 1, 10_000))
         self.gate = _check("gate", gate, 0.0, 1.0, low_open=True)
         self.max_history = int(_check("max_history", max_history, 1, 1_000_000))
+        self.prior_width = None if prior_width is None else tuple(
+            _check("each prior_width", w, 0.0, 0.5, low_open=True)
+            for w in np.broadcast_to(np.asarray(prior_width, dtype=np.float64), (self.dim,)))
+        self.prior_mass = _check("prior_mass", prior_mass, 0.0, 1.0, low_open=True)
+        if self.prior_mass >= 1.0:
+            raise ValueError(f"prior_mass must lie in (0, 1), got {prior_mass!r}")
         hypotheses = Hypotheses.standard(self.errors, self.error_prior, self.face_atom, self.model_prior)
         self.posterior = FactorisedPosterior(self.dim, hypotheses)
+        if self.prior_width is not None:
+            for j in range(self.dim):
+                width = self.prior_width[j]
+                self.posterior.observe_prior(j, self.start[j] - width, self.start[j] + width, self.prior_mass)
         self.history = History(self.start)
         self.rng = np.random.default_rng(self.seed)
         self.point = self.start.copy()
@@ -131,7 +152,8 @@ class DefaultLearner(Learner):
         return {"errors": list(self.errors), "error_prior": list(self.error_prior), "face_atom": self.face_atom,
                 "model_prior": list(self.model_prior), "probe_threshold": self.probe_threshold,
                 "min_step": self.min_step, "step_gain": self.step_gain, "draws_per_error": self.draws_per_error,
-                "refresh_every": self.refresh_every, "gate": self.gate, "max_history": self.max_history}
+                "refresh_every": self.refresh_every, "gate": self.gate, "max_history": self.max_history,
+                "prior_width": None if self.prior_width is None else list(self.prior_width), "prior_mass": self.prior_mass}
 
     # --- beliefs -----------------------------------------------------------------------------
 

@@ -16,8 +16,12 @@ All are in-process and deterministic for a seed (thesis §6.1.1):
 
 Every teacher takes an ``error`` rate (wrong labels), an ``abstain`` rate (no reward) and a
 ``delay`` (seconds after the end of the utterance at which the reward arrives). Each vowel
-has its own :class:`~babbler.teachers.judge.TriStateJudge` (bar and previous distance), so
-a context's learner is judged only against its own earlier attempts.
+— and, when the caller says which context answered, each (vowel, context) pair — has its
+own :class:`~babbler.teachers.judge.TriStateJudge` (bar and previous distance), so a
+context's learner is judged only against its own earlier attempts. That matters when one
+vowel's prompts fall into two contexts (a microphone vowel heard earlier, a prompt on the
+novelty threshold): with one judge per vowel, each learner's Bad / None would compare it
+with the *other* learner's last answer, which is noise to both.
 """
 
 from __future__ import annotations
@@ -129,13 +133,18 @@ class Teacher(ABC):
         self.awaiting = self.wanted
         return self._prompt(self.wanted)
 
-    def judge(self, action: np.ndarray, audio: np.ndarray) -> Judgement:
-        """Judge the robot's utterance ``action`` (10,) / ``audio`` as an answer to the last prompt."""
+    def judge(self, action: np.ndarray, audio: np.ndarray, context: int | None = None) -> Judgement:
+        """Judge the robot's utterance ``action`` (10,) / ``audio`` as an answer to the last prompt.
+
+        ``context``: the id of the robot's context that answered, if known; its answers are then
+        compared with that context's earlier answers only.
+        """
         vowel = self.awaiting or self.wanted
         judged = self._judged_distance(action, audio, vowel)
-        judge = self.judges.get(vowel)
+        key = vowel if context is None else f"{vowel}@{int(context)}"
+        judge = self.judges.get(key)
         if judge is None:
-            judge = self.judges[vowel] = TriStateJudge(self._judged_start(vowel))
+            judge = self.judges[key] = TriStateJudge(self._judged_start(vowel))
         true_label = judge.judge(judged)
         spoken = self.channel.speak(true_label)
         hl = self._hl_distance(action, vowel)
@@ -158,10 +167,10 @@ class Teacher(ABC):
         self.prompt_rng.bit_generator.state = state["prompt_rng"]
         self.channel.rng.bit_generator.state = state["channel_rng"]
         self.judges = {}
-        for vowel, judge_state in state["judges"].items():
+        for key, judge_state in state["judges"].items():
             judge = TriStateJudge(0.0)
             judge.load_state_dict(judge_state)
-            self.judges[vowel] = judge
+            self.judges[key] = judge
         self.current = int(state["current"])
         self.awaiting = state["awaiting"]
 
@@ -200,11 +209,13 @@ class Stage2Teacher(Teacher):
                  abstain: float = 0.0, delay: float = 0.0, prompt_voice: str | None = None,
                  variation: float = 0.015) -> None:
         super().__init__(body, vowels, seed, error, abstain, delay)
-        # Default: a man's prompts (a woman's for a man-voiced robot). The man's voice has no
-        # posterior chink, so its renderings repeat like a recording; the woman's and child's
-        # aspiration noise makes each rendering of one vowel differ by more than different
-        # vowels do in the ear's 715 values (measured: 14.5 within vs 8.0 between, normalised units).
-        self.prompt_voice = prompt_voice or ("man" if body.voice != "man" else "woman")
+        # Default: a man's prompts (a child's for a man-voiced robot). Measured in the robot's
+        # normalised context units, six prompts per vowel at ±1.5 % variation: the man's
+        # prompts spread by at most 1.1-1.6 and the child's by 2.7-3.3, under the novelty
+        # threshold (3.5), while different vowels lie 5.4-6.6 apart; the woman's spread by
+        # up to 14 (her breathy source and 220 Hz harmonics move the cepstral frames), so
+        # each of her prompts would be a new context.
+        self.prompt_voice = prompt_voice or ("man" if body.voice != "man" else "child")
         if not (0.0 <= variation <= 0.1):
             raise ValueError(f"variation must be in [0, 0.1], got {variation!r}")
         self.variation = float(variation)

@@ -125,3 +125,47 @@ def test_resume_after_a_crash_continues_exactly(tmp_path):
             if got.result.action is not None:
                 np.testing.assert_array_equal(got.result.action, expected.result.action)
         assert store.integrity_check() == "ok"
+
+
+def test_repeated_silence_stays_one_context_and_does_not_move_the_scales():
+    """The scales follow the distinct contexts only: an hour of silence is one situation."""
+    brain = Brain.create(BrainConfig(seed=4))
+    silence = brain.body.silence_features
+    assert brain.tick(silence, now=0.0).is_new_context  # observed once, as a new prototype
+    scales = brain.normalizer.scales
+    contexts = {0}
+    for t in range(1, 300):
+        result = brain.tick(silence, now=float(t))
+        if result.context_id is not None:
+            contexts.add(result.context_id)
+        for utterance_id in list(brain.outstanding):
+            brain.reward(utterance_id, "none", now=t + 0.5)
+    assert contexts == {0}
+    assert brain.normalizer.scales == scales
+
+
+def test_own_voice_does_not_shape_the_metric():
+    brain, cue = _speaking_brain()
+    brain.tick(cue, now=1.0)
+    before = brain.normalizer.state_dict()
+    loud = brain.body.hear(brain.body.utter(np.ones(10) * 0.9), brain.body.sample_rate)
+    brain.tick(loud, now=2.0, hearing_self=True)
+    after = brain.normalizer.state_dict()
+    np.testing.assert_array_equal(before["ear"]["m2"], after["ear"]["m2"])
+
+
+def test_contexts_learners_start_with_the_babbling_prior_unless_switched_off():
+    from babbler.brain.babbling import BABBLING_WIDTHS
+    with_prior = Brain.create(BrainConfig(seed=1))
+    without = Brain.create(BrainConfig(seed=1, babbling=False))
+    cue = with_prior.body.cue("a")
+    for brain in (with_prior, without):
+        brain.tick(cue, now=0.0)
+    assert with_prior.learners[0].prior_width == tuple(BABBLING_WIDTHS.values())
+    assert without.learners[0].prior_width is None
+
+
+def test_a_config_saved_before_babbling_existed_loads_without_it():
+    old = BrainConfig(seed=2).to_dict()
+    del old["babbling"]
+    assert BrainConfig.from_dict(old).babbling is False

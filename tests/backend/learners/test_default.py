@@ -171,6 +171,9 @@ def test_protocol_errors():
     ({"probe_threshold": 0.0}, "probe_threshold"),
     ({"min_step": -1}, "min_step"),
     ({"face_atom": 0.7}, "face_atom"),
+    ({"prior_width": 0.0}, "prior_width"),
+    ({"prior_width": (0.1, 0.6)}, "prior_width"),
+    ({"prior_width": 0.2, "prior_mass": 1.0}, "prior_mass"),
 ])
 def test_option_validation(options, match):
     with pytest.raises(ValueError, match=match):
@@ -288,3 +291,46 @@ def test_channel_abstention_alone_does_not_stall():
 
 def test_channel_is_the_teachers():
     assert isinstance(ST1Teacher(np.zeros(1), np.ones(1), 0.0, np.random.default_rng(0)).channel, NoisyChannel)
+
+
+# --- the developmental (babbling) prior ---------------------------------------------------------
+
+def test_babbling_prior_puts_its_mass_around_the_start():
+    start = np.array([0.3, 0.0, 0.9])
+    learner = DefaultLearner(3, start, seed=0, prior_width=(0.1, 0.2, 0.05), prior_mass=0.8)
+    marginals = learner.posterior.marginals()
+    lo, hi = np.array([0.2, 0.0, 0.85]), np.array([0.4, 0.2, 0.95])
+    inside = marginals.interval_mass(lo, hi)
+    # Under the interior model exactly 0.8 of the density lies in the window; the face atoms of the
+    # other models share their end segment's factor (coordinate 1 starts on its face: it gains).
+    interior = learner.posterior.marginals(np.array([[1.0] + [0.0] * 6, [0.0] * 7, [0.0] * 7]))
+    np.testing.assert_allclose(interior.interval_mass(lo, hi), 0.8, atol=1e-12)
+    assert inside[1] > 0.8 and np.all(inside > 0.5)
+    for j in range(3):
+        assert marginals.mass[j].sum() + marginals.atom0[j] + marginals.atom1[j] == pytest.approx(1.0)
+
+
+def test_babbling_prior_keeps_the_first_moves_near_the_start():
+    start = np.full(10, 0.5)
+    narrow = DefaultLearner(10, start, seed=0, prior_width=0.05, prior_mass=0.9)
+    wide = DefaultLearner(10, start, seed=0)
+    for learner in (narrow, wide):
+        moves = []
+        for _ in range(10):
+            x = learner.propose()
+            moves.append(np.max(np.abs(x - start)))
+            learner.feedback("none")
+        learner.moves = moves
+    assert max(narrow.moves) < 0.1 < max(wide.moves)
+
+
+def test_babbling_prior_survives_save_and_restore(tmp_path):
+    learner = learners.create("default", dim=4, start=np.full(4, 0.4), seed=2, prior_width=(0.1, 0.1, 0.2, 0.05))
+    for label in ("bad", "none", "good", "bad"):
+        learner.propose()
+        learner.feedback(label)
+    path = tmp_path / "learner.babbler"
+    save(path, learner.state_dict(), kind="learner", version=1)
+    restored = learners.restore(load(path, kind="learner", versions=[1])[0])
+    assert restored.prior_width == learner.prior_width
+    np.testing.assert_array_equal(restored.propose(), learner.propose())

@@ -149,17 +149,16 @@ def test_stage2_demo_prompts_judges_and_refuses_page_rewards(client: TestClient,
     assert {row["teacher"] for row in client.get(f"/api/robots/{robot}/history").json()["data"]} == {"human", "stage2"}
 
 
-@pytest.mark.xfail(strict=False, reason="the default learner currently moves away from its target under the "
-                   "stage-2 teacher (headless too: babbler.brain.training gives the same distances; dudc passes)")
 def test_stage2_demo_gets_closer_to_the_vowel(client: TestClient, robot: int, connect) -> None:
     with connect(robot) as page:
         page.hello()
         page.send(type="teacher", mode="stage2", vowels=["a"])
         page.wait_type("status", teacher="stage2")
         distances: list[float] = []
-        while len(distances) < 25:
+        while len(distances) < 39:
             distances.append(page.wait_state(lambda s: s["distance"] is not None)["distance"])
-        assert min(distances[-8:]) < distances[0], distances
+        # The learner straddles the target before it homes in: compare thirds, not single answers.
+        assert np.mean(distances[-13:]) < np.mean(distances[:13]), distances
 
 
 def test_microphone_at_48_khz_becomes_the_context(client: TestClient, robot: int, connect) -> None:

@@ -178,6 +178,29 @@ class FactorisedPosterior:
             self._coarsen(j)
         self._refresh_evidence(np.array([j]))
 
+    def observe_prior(self, j: int, lo: float, hi: float, mass_inside: float) -> None:
+        """Make coordinate ``j``'s prior put ``mass_inside`` of its interior density on ``[lo, hi]``.
+
+        A piecewise-constant prior factor, added to every hypothesis's log-likelihood like a
+        pseudo-observation (so cuts, coarsening and sampling treat it as data); the face atoms
+        share the factor of the end segments they sit on. Call it before any cut.
+        """
+        lo, hi = max(float(lo), 0.0), min(float(hi), 1.0)
+        width = hi - lo
+        if not 0.0 < mass_inside < 1.0 or width <= 0.0 or width >= 1.0:
+            return
+        log_inside = np.log(mass_inside / width)
+        log_outside = np.log((1.0 - mass_inside) / (1.0 - width))
+        first = self._split_at(j, lo) if lo > 0.0 else 0
+        last = self._split_at(j, hi) if hi < 1.0 else int(self.count[j])
+        n = int(self.count[j])
+        self.loglik[j, :, :n] += log_outside
+        self.loglik[j, :, first:last] += log_inside - log_outside
+        shift = self.loglik[j, :, :n].max(axis=1)
+        self.loglik[j, :, :n] -= shift[:, None]
+        self.offset[j] += shift
+        self._refresh_evidence(np.array([j]))
+
     def _split_at(self, j: int, c: float) -> int:
         """Index of the first segment above ``c`` in row ``j``, inserting a breakpoint at ``c`` if needed."""
         n = int(self.count[j])

@@ -85,7 +85,7 @@ def restore_brain(store: Store, robot_id: int) -> Restored:
     robot = store.get_robot(robot_id)
     checkpoint = store.latest_checkpoint(robot_id)
     if checkpoint is None:
-        restored = Restored(Brain.create(BrainConfig(**robot.config)))
+        restored = Restored(Brain.create(BrainConfig.from_dict(robot.config)))
         seq = 0
     else:
         tree = checkpoint.brain_tree

@@ -1,0 +1,47 @@
+"""The developmental prior a robot's learners start with: babble near the rest posture.
+
+A new context's learner starts at the voice's rest posture (:attr:`babbler.body.Body.rest_action`).
+Its prior over where the wanted sound lies is *not* the whole HL box: an infant's babbling
+varies the vocal tract's resonances widely while phonation stays habitual. So each control
+gets a half-width around the rest posture (unit-box units; the rest of the prior mass,
+``1 - BABBLING_MASS``, still covers the whole box, so nothing is out of reach):
+
+======  =====  ==============================================================
+f0      0.10   ±45 Hz: intonation, not vowel quality
+f1, f2  0.30   ±336 Hz / ±825 Hz: the span of a vowel triangle
+f3, f4  0.15   ±540 Hz / ±390 Hz
+ag..an  0.05   glottal areas, pressure, lips, velum: the habitual (modal, oral) voice
+======  =====  ==============================================================
+
+Why it matters (measured with the ST-1 rules on the child voice, 3 seeds per vowel): under
+an HL-distance teacher the default learner reaches 1/20 of the start distance in 41–67
+answers with this prior instead of 84–96 with a uniform one, and its first ten answers stay
+at 0.37–0.49 from the target instead of 1.7 (the uniform prior's first cuts cross the whole
+box). Under the listening teacher, far moves land on perceptual plateaus — silence (low ag
+or ps), nasality (an above 0.2) — where every answer is a tie, "None", which a comparison
+learner reads as "keep going".
+
+The widths are fixed by the controls' physiology, not fitted to any teacher's targets.
+Only learners with a ``prior_width`` option use them (the default learner); DUDC and HCGS
+explore as the thesis describes.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from babbler.mouth.hl_space import CONTROLS
+
+BABBLING_WIDTHS: dict[str, float] = {
+    "f0": 0.10, "f1": 0.30, "f2": 0.30, "f3": 0.15, "f4": 0.15,
+    "ag": 0.05, "ap": 0.05, "ps": 0.05, "al": 0.05, "an": 0.05,
+}
+BABBLING_MASS = 0.9
+_LEARNERS_WITH_A_PRIOR = frozenset({"default"})
+
+
+def learner_options(learner: str, babbling: bool) -> dict[str, Any]:
+    """Keyword options for a new context's ``learner``: the babbling prior if it takes one."""
+    if not babbling or learner not in _LEARNERS_WITH_A_PRIOR:
+        return {}
+    return {"prior_width": tuple(BABBLING_WIDTHS[c.name] for c in CONTROLS), "prior_mass": BABBLING_MASS}
