@@ -4,6 +4,7 @@ robot, every method, and the sockets — checked route by route, so a new route 
 from __future__ import annotations
 
 import sqlite3
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,7 +17,9 @@ from babbler.server.app import create_app
 
 @pytest.fixture(scope="module")
 def room(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[TestClient, dict, dict, Path]]:
-    settings = strict_settings(tmp_path_factory.mktemp("room"))
+    # No reconnect grace: Bob's session must be closed (checkpoint, end of store session) before the
+    # tests take his fingerprint, not close under them when a grace timer fires on a slow machine.
+    settings = strict_settings(tmp_path_factory.mktemp("room"), reconnect_grace=0)
     with TestClient(create_app(settings)) as client:
         ada = client.post("/api/robots", json={"name": "Ada", "seed": 1}).json()
         bob = client.post("/api/robots", json={"name": "Bob", "seed": 2}).json()
@@ -27,6 +30,16 @@ def room(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[TestClient,
             page.send(type="reward", utterance_id=utterance, label="good")
             page.wait_type("ack", utterance_id=utterance)
         yield client, ada, bob, settings.db_path
+
+
+def _settled(client: TestClient, robot_id: int) -> None:
+    """Wait (bounded) until the robot has no session open or closing: its close writes the store."""
+    hub = client.app.state.hub
+    for _ in range(1000):
+        if robot_id not in hub.sessions and robot_id not in hub.closing:
+            return
+        time.sleep(0.01)
+    raise AssertionError(f"robot {robot_id} is still open")
 
 
 def _robot_operations(client: TestClient) -> list[tuple[str, str]]:
@@ -52,6 +65,7 @@ def _fingerprint(db: Path, robot_id: int) -> list[object]:
 
 def test_no_route_about_one_robot_opens_with_another_robots_token(room) -> None:
     client, ada, bob, db = room
+    _settled(client, bob["id"])
     before = _fingerprint(db, bob["id"])
     for method, path in _robot_operations(client):
         url = _url(path, bob["id"])
@@ -91,6 +105,7 @@ def test_no_socket_opens_with_another_robots_token(room) -> None:
 
 def test_a_robots_token_in_its_own_socket_cannot_reach_another_robot(room) -> None:
     client, ada, bob, db = room
+    _settled(client, bob["id"])
     before = _fingerprint(db, bob["id"])
     with client.websocket_connect(f"/ws/robots/{ada['id']}") as ws:
         page = Page(ws)
