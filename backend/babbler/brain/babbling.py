@@ -21,6 +21,12 @@ box). Under the listening teacher, far moves land on perceptual plateaus — sil
 or ps), nasality (an above 0.2) — where every answer is a tie, "None", which a comparison
 learner reads as "keep going".
 
+With this prior the default learner sizes its shortest move by the quartile range rather than
+the standard deviation (the thin tail over the whole box inflates the sd several-fold, and
+moves of 0.4-0.6 in a glottal area went straight into silence). Under the listening teacher
+(600 answers, child voice, 2 seeds per vowel) the mean distance of the last 50 answers went
+from 3.4-12.8 (5 of 10 runs ended on a silent or nasal plateau) to 0.5-4.2 (none did).
+
 The widths are fixed by the controls' physiology, not fitted to any teacher's targets.
 Only learners with a ``prior_width`` option use them (the default learner); DUDC and HCGS
 explore as the thesis describes.

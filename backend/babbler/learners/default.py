@@ -200,6 +200,16 @@ class DefaultLearner(Learner):
         k = int(np.argmax(p))
         return candidates[k], float(p[k])
 
+    def _spread(self, marginals: Marginals, var: np.ndarray) -> np.ndarray:
+        """(dim,) the scale of the shortest move: the posterior sd, or with a babbling prior the smaller
+        of the sd and the quartile range's normal-equivalent sd (the prior's thin tail over the whole box
+        inflates the sd several-fold; the moves should follow where the mass is)."""
+        sd = np.sqrt(var)
+        if self.prior_width is None:
+            return sd
+        quartiles = marginals.quantile(np.array([0.25, 0.75]))
+        return np.minimum(sd, (quartiles[:, 1] - quartiles[:, 0]) / 1.349)
+
     def _cut_query(self, weights: np.ndarray, marginals: Marginals, var: np.ndarray) -> np.ndarray:
         """Move one coordinate across the cut with the largest expected variance reduction.
 
@@ -210,7 +220,7 @@ class DefaultLearner(Learner):
         never twice in a row, so that at least every other cut teaches the factorised posterior.
         """
         error = float(weights.sum(axis=0) @ self.posterior.hypotheses.errors)
-        step = self.min_step * (1.0 + self.step_gain * error) * np.sqrt(var)
+        step = self.min_step * (1.0 + self.step_gain * error) * self._spread(marginals, var)
         wanted = marginals.quantile(_LEVELS)
         if self.repair is not None:
             here = self.point[:, None]

@@ -315,13 +315,14 @@ def test_babbling_prior_keeps_the_first_moves_near_the_start():
     narrow = DefaultLearner(10, start, seed=0, prior_width=0.05, prior_mass=0.9)
     wide = DefaultLearner(10, start, seed=0)
     for learner in (narrow, wide):
-        moves = []
-        for _ in range(10):
+        moves, previous = [], start
+        for label in ["bad", "none"] * 5:
             x = learner.propose()
-            moves.append(np.max(np.abs(x - start)))
-            learner.feedback("none")
+            moves.append(np.max(np.abs(x - previous)))
+            previous = x
+            learner.feedback(label)
         learner.moves = moves
-    assert max(narrow.moves) < 0.1 < max(wide.moves)
+    assert max(narrow.moves) < 0.1 < min(wide.moves)
 
 
 def test_babbling_prior_survives_save_and_restore(tmp_path):
