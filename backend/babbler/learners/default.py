@@ -138,7 +138,7 @@ class DefaultLearner(Learner):
             for j in range(self.dim):
                 width = self.prior_width[j]
                 self.posterior.observe_prior(j, self.start[j] - width, self.start[j] + width, self.prior_mass)
-        self.history = History(self.start)
+        self.history = History(self.start, limit=self.max_history)
         self.rng = np.random.default_rng(self.seed)
         self.point = self.start.copy()
         self.log_correction = np.zeros((3, len(self.errors)))

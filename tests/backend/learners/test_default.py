@@ -201,6 +201,54 @@ def test_restore_mid_episode_continues_identically(tmp_path, error):
     np.testing.assert_array_equal(original.best(), restored.best())
 
 
+def test_history_stops_storing_past_max_history_and_restores_identically():
+    """Past ``max_history`` the episode is no longer replayed, so the history only counts: its arrays stay
+    at ``max_history`` (+ the start) however long the robot is taught; a restore continues identically."""
+    max_history = 30
+    learner = learners.create("default", dim=4, start=np.full(4, 0.5), seed=3, max_history=max_history)
+    labels = np.random.default_rng(5).choice(["good", "none", "bad", None], size=200)
+    for label in labels[:120]:
+        learner.propose()
+        learner.feedback(label)
+    history = learner.history
+    assert history.size == 120
+    assert history.spoken.shape == (max_history,) and history.utterances.shape == (max_history + 1, 4)
+    assert len(history._spoken) <= max_history + 1 and len(history._utterances) <= max_history + 1
+    state = learner.state_dict()
+    assert len(state["learner"]["history"]["spoken"]) == max_history and state["learner"]["history"]["size"] == 120
+    restored = learners.restore(state)
+    assert restored.history.size == 120
+    for label in labels[120:]:
+        np.testing.assert_array_equal(learner.propose(), restored.propose())
+        learner.feedback(label)
+        restored.feedback(label)
+    np.testing.assert_array_equal(learner.best(), restored.best())
+    assert len(learner.history._spoken) <= max_history + 1 and learner.history.size == 200
+
+
+def test_an_unbounded_history_state_is_cut_on_restore():
+    """A state saved before the history was bounded (every utterance stored) restores to the bound and
+    continues as the learner that saved it."""
+    learner = learners.create("default", dim=3, start=np.full(3, 0.4), seed=8, max_history=20)
+    labels = np.random.default_rng(2).choice(["good", "none", "bad", None], size=90)
+    for label in labels[:60]:
+        learner.propose()
+        learner.feedback(label)
+    state = learner.state_dict()
+    steps = np.random.default_rng(0).random((60, 3))
+    history = state["learner"]["history"]
+    history["utterances"] = np.concatenate([history["utterances"], steps[20:]])  # the old, unbounded format
+    history["spoken"] = np.concatenate([history["spoken"], np.zeros(40, dtype=np.int64)])
+    history["factorised"] = np.concatenate([history["factorised"], np.zeros(40, dtype=bool)])
+    del history["size"]
+    restored = learners.restore(state)
+    assert restored.history.size == 60 and restored.history.spoken.shape == (20,)
+    for label in labels[60:]:
+        np.testing.assert_array_equal(learner.propose(), restored.propose())
+        learner.feedback(label)
+        restored.feedback(label)
+
+
 def test_restore_with_a_pending_proposal():
     learner = DefaultLearner(3, np.full(3, 0.2), seed=1)
     learner.propose()
