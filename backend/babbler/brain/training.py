@@ -1,8 +1,10 @@
 """Headless training: a new robot, a synthetic teacher, a session, and what was learned.
 
 Used by ``babbler train`` and the benchmarks. Convergence per vowel is the ST-1 criterion
-on the unit HL box: the first tick at which an answer to that vowel comes within 1/20 of
-the start distance (the robot's rest posture to the vowel's target).
+in the teacher's own metric: the first tick at which an answer to that vowel comes within
+1/20 of the start distance (the robot's rest posture to the vowel's target) — unit-HL
+distance for stage 1 and 2, cepstral distance for the listening teacher
+(:class:`~babbler.teachers.vowel_teachers.Judgement`).
 """
 
 from __future__ import annotations

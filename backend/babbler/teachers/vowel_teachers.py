@@ -65,7 +65,11 @@ class Judgement:
         hl_distance: distance in the unit HL box to the vowel's target (the harness's
             convergence measure; the listening teacher does not use it).
         judged_distance: the distance the teacher judged by (its own metric).
-        converged: ``hl_distance <= D0 / 20`` for this vowel.
+        converged: the ST-1 criterion on the teacher's own distance, ``judged_distance <= D0 / 20``
+            with ``D0`` the rest posture's distance in that metric. For stage 1 and 2 that is the
+            unit-HL distance; for the listening teacher the cepstral one, since an ear cannot
+            tell HL settings that sound alike (at the target a 0.05 change of ps or al moves
+            the cepstral distance by less than the renderings' own noise, 0.2-0.3).
     """
 
     vowel: str
@@ -148,7 +152,7 @@ class Teacher(ABC):
         true_label = judge.judge(judged)
         spoken = self.channel.speak(true_label)
         hl = self._hl_distance(action, vowel)
-        converged = hl <= self.start_hl_distance[vowel] / CONVERGENCE_FACTOR
+        converged = judged <= self._judged_start(vowel) / CONVERGENCE_FACTOR
         self.awaiting = None
         self.current = (self.current + 1) % len(self.vowels)
         return Judgement(vowel, spoken, true_label, self.delay, hl, judged, converged)

@@ -43,3 +43,19 @@ def test_judges_without_a_context_are_per_vowel_and_state_round_trips():
     clone = create_teacher("stage1", body, ("a", "i"), seed=3)
     clone.load_state_dict(teacher.state_dict())
     assert set(clone.judges) == {"a", "i"} and clone.state_dict()["judges"] == teacher.state_dict()["judges"]
+
+
+def test_the_listening_teacher_converges_by_ear_not_by_hl_settings():
+    body = Body("child")
+    teacher = create_teacher("listening", body, ("a",), seed=0)
+    target = teacher.targets["a"]
+    narrower_lips = target.copy()
+    narrower_lips[8] -= 0.1  # al: 10 mm² less lip opening, which the ear barely hears
+    teacher.prompt()
+    judgement = teacher.judge(narrower_lips, body.utter(narrower_lips, seed=0))
+    assert judgement.hl_distance > teacher.start_hl_distance["a"] / 20
+    assert judgement.judged_distance <= teacher.start_listening_distance["a"] / 20
+    assert judgement.converged
+    teacher.prompt()
+    rest = teacher.judge(body.rest_action, body.utter(body.rest_action, seed=0))
+    assert not rest.converged and rest.judged_distance == teacher.start_listening_distance["a"]
