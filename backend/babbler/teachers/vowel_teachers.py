@@ -247,6 +247,24 @@ def listening_distance(features: np.ndarray, reference: np.ndarray) -> float:
 class ListeningTeacher(Stage2Teacher):
     """Judges by ear only: cepstral distance to its reference of the vowel.
 
+    Calibration, measured on the child voice (cepstral units of :func:`listening_distance`):
+
+    ======================================  ===========
+    rest posture → reference (``D0``)       7.4 - 10.4
+    silence → reference                     10.7 - 12.8
+    same target, other noise seeds          0.19 - 0.32  (the floor: aspiration and jitter)
+    convergence bar ``D0 / 20``             0.37 - 0.52
+    ±0.05 (unit box) of F2 / F3 / an        1.6 - 2.9
+    ±0.05 of f0 / F1 / ag                   0.7 - 1.5
+    ±0.05 of ap / ps / al                   0.0 - 0.6
+    ======================================  ===========
+
+    So silence is never near a vowel, the bar sits just above the noise floor, and the
+    phonation controls are nearly inaudible near the target — which is why this teacher's
+    convergence is judged in its own metric (:class:`Judgement`). The metric is not
+    separable: breathiness (ap) and pressure (ps) trade off, and large moves fall on flat
+    plateaus (silence for ag near 0 or ps below 0.1; nasality for an above 0.2).
+
     The reference is the vowel's target rendered in the *robot's* voice: the teacher knows
     what a child's /a/ should sound like, and comparing across voices would reward the
     voice, not the vowel. The ST-1 rules run on that distance, starting from the distance
