@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections import Counter, deque
+from collections import Counter
 from pathlib import Path
 from typing import Any
 
@@ -57,15 +57,29 @@ def rss_mb(pid: int | str = "self") -> float | None:
 
 
 class _Samples:
-    def __init__(self) -> None:
-        self._items: deque[tuple[float, float]] = deque(maxlen=SAMPLES_KEPT)
+    """The newest :data:`SAMPLES_KEPT` (time, milliseconds) samples, in two preallocated ring arrays.
+
+    The arrays are written through when made (so their pages are resident from the start): the
+    server's memory does not creep while they fill (a deque of tuples grew by ~0.1 KB a sample,
+    about 0.6 MB a minute with thirty robots, for twenty minutes).
+    """
+
+    def __init__(self, kept: int = SAMPLES_KEPT) -> None:
+        self._at = np.full(kept, -np.inf)
+        self._ms = np.full(kept, np.nan)
+        self._next = 0
+        self._count = 0
 
     def add(self, seconds: float) -> None:
-        self._items.append((time.monotonic(), seconds * 1000.0))
+        self._at[self._next] = time.monotonic()
+        self._ms[self._next] = seconds * 1000.0
+        self._next = (self._next + 1) % len(self._at)
+        self._count = min(self._count + 1, len(self._at))
 
     def summary(self, window: float | None) -> dict[str, Any]:
         since = -np.inf if window is None else time.monotonic() - window
-        values = np.array([ms for at, ms in list(self._items) if at >= since])
+        at, ms = self._at[:self._count], self._ms[:self._count]
+        values = ms[at >= since]
         if values.size == 0:
             return {"count": 0, "p50_ms": None, "p99_ms": None, "max_ms": None}
         return {"count": int(values.size), "p50_ms": round(float(np.percentile(values, 50)), 2),

@@ -60,6 +60,7 @@ from babbler.server import board
 from babbler.server.access import Access
 from babbler.server.live import LiveHub, LiveSession
 from babbler.server.live.hub import RobotFull
+from babbler.server.live.session import UNDO_KEPT
 from babbler.server.metrics import Metrics
 from babbler.server.protocol import (
     AUDIO_HEADER,
@@ -126,7 +127,7 @@ class SocketPeer:
 
     def __init__(self, websocket: WebSocket) -> None:
         self.websocket = websocket
-        self.undoable: list[tuple[int, int, str]] = []
+        self.undoable: deque[tuple[int, int, str]] = deque(maxlen=UNDO_KEPT)
         self.dropped = 0
         self._queue: asyncio.Queue[tuple[str, object, object]] = asyncio.Queue()
         self._closing = False

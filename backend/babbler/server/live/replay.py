@@ -20,6 +20,7 @@ and the caller checkpoints it at once.
 from __future__ import annotations
 
 import logging
+from collections.abc import MutableMapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,13 +28,14 @@ import numpy as np
 
 from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.context import EAR_DIM
+from babbler.brain.session import UTTERANCE_ROWS_KEPT, UtteranceRows
 from babbler.store import RewardRow, RewardUndo, Store, TickRow
 
 __all__ = ["UTTERANCE_MAP_KEPT", "Restored", "checkpoint_tree", "restore_brain"]
 
 log = logging.getLogger(__name__)
 
-UTTERANCE_MAP_KEPT = 8192  # newest brain-id -> row entries checkpointed (the brain remembers 4096 resolved ids)
+UTTERANCE_MAP_KEPT = UTTERANCE_ROWS_KEPT  # newest brain-id -> row entries kept (the brain remembers 4096 resolved ids)
 
 
 @dataclass
@@ -50,25 +52,25 @@ class Restored:
     """
 
     brain: Brain
-    utterance_rows: dict[int, int] = field(default_factory=dict)
+    utterance_rows: UtteranceRows = field(default_factory=UtteranceRows)
     live: dict[str, Any] = field(default_factory=dict)
     replayed: int = 0
     mismatches: int = 0
     last_time: float = 0.0
 
 
-def checkpoint_tree(brain: Brain, utterance_rows: dict[int, int], live: dict[str, Any]) -> dict[str, Any]:
+def checkpoint_tree(brain: Brain, utterance_rows: MutableMapping[int, int], live: dict[str, Any]) -> dict[str, Any]:
     """The tree a live robot's checkpoint holds: ``{"brain", "live"}``, the map in ``live``."""
     rows = list(utterance_rows.items())[-UTTERANCE_MAP_KEPT:]
     return {"brain": brain.state_dict(), "live": {**live, "utterance_rows": [[u, r] for u, r in rows]}}
 
 
-def _rows_of(tree: dict[str, Any]) -> tuple[dict[int, int], dict[str, Any]]:
+def _rows_of(tree: dict[str, Any]) -> tuple[UtteranceRows, dict[str, Any]]:
     live = tree.get("live") if isinstance(tree.get("live"), dict) else {}
     entries = live.get("utterance_rows")
     if entries is None and isinstance(tree.get("session"), dict):  # a `babbler train` checkpoint
         entries = tree["session"].get("utterance_rows")
-    rows: dict[int, int] = {}
+    rows = UtteranceRows()
     for entry in entries or []:
         uid, row = entry
         rows[int(uid)] = int(row)
@@ -95,7 +97,7 @@ def restore_brain(store: Store, robot_id: int) -> Restored:
         if checkpoint.seq == 0:
             # Saved before this robot logged anything (newborn, or imported from a brain file): any map in
             # it names another database's rows.
-            rows = {}
+            rows = UtteranceRows()
         restored = Restored(Brain.from_state_dict(tree["brain"]), rows, live)
         restored.last_time = float(live.get("clock", 0.0) or 0.0)
         seq = checkpoint.seq
@@ -132,6 +134,4 @@ def restore_brain(store: Store, robot_id: int) -> Restored:
             restored.last_time = max(restored.last_time, float(event.undone_at))
     for waiting in brain.outstanding.values():
         restored.last_time = max(restored.last_time, waiting.spoken_at)
-    while len(rows) > UTTERANCE_MAP_KEPT:
-        rows.pop(next(iter(rows)))
     return restored

@@ -56,7 +56,8 @@ propose/feedback contract has no way back. So undo does not touch the learner: i
 the reward undone in the store (an event of its own, shown in the history and left out of
 the reward balance), and :class:`~babbler.server.protocol.UndoAck` says
 ``learner_affected: true`` — the learner had already learned from it. Replay therefore
-ignores undo events. Each page can undo the rewards it gave, newest first.
+ignores undo events. Each page can undo the rewards it gave, newest first (its newest
+:data:`UNDO_KEPT`; the page itself lists only its last twenty).
 
 Durability: every tick and reward is committed before anything is sent about it, and a
 reward (or an undo) is acknowledged only once its commit is on the disk
@@ -82,7 +83,7 @@ import logging
 import random
 import time
 from collections import Counter, deque
-from collections.abc import Callable
+from collections.abc import Callable, MutableSequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -91,7 +92,7 @@ import numpy as np
 from babbler.brain.brain import RewardOutcome, TickResult
 from babbler.brain.session import Pacing, TeachingSession
 from babbler.server.live.microphone import MicrophoneContext
-from babbler.server.live.replay import UTTERANCE_MAP_KEPT, Restored, checkpoint_tree, restore_brain
+from babbler.server.live.replay import Restored, checkpoint_tree, restore_brain
 from babbler.server.durability import WalSync
 from babbler.server.ledger import RewardTally, reward_tally
 from babbler.server.live.views import ActionPCA, log_spectrum, utterance_formants
@@ -114,12 +115,13 @@ from babbler.server.settings import Settings
 from babbler.store import NotFoundError, Robot, Store, TickRecord
 from babbler.teachers.vowel_teachers import Judgement, Teacher, create_teacher
 
-__all__ = ["LiveSession", "Peer", "RobotClock"]
+__all__ = ["UNDO_KEPT", "LiveSession", "Peer", "RobotClock"]
 
 log = logging.getLogger(__name__)
 
 RECENT_REWARDS = 12
 LATENCIES_KEPT = 1000
+UNDO_KEPT = 100  # applied rewards a page can take back, newest first (a bounded deque: memory stays flat)
 PCA_HISTORY = 2000
 DEFAULT_VOWELS = ("a", "e", "i", "ae", "u")
 
@@ -127,7 +129,8 @@ DEFAULT_VOWELS = ("a", "e", "i", "ae", "u")
 class Peer(Protocol):
     """A connected page as the session sees it: non-blocking sends, an async close."""
 
-    undoable: list[tuple[int, int, str]]  # (store reward id, utterance id, label) of its applied rewards
+    undoable: MutableSequence[tuple[int, int, str]]  # (store reward id, utterance id, label) of its newest
+    # applied rewards (a deque of at most UNDO_KEPT)
 
     def send_text(self, text: str) -> None: ...
 
@@ -736,8 +739,6 @@ class LiveSession:
         })
         self.store.save_checkpoint(self.robot.id, self.brain.tick_count, tree)
         self.store.update_robot_stats(self.robot.id, ticks=self.brain.tick_count, contexts=len(self.brain.learners))
-        while len(self.utterance_rows) > UTTERANCE_MAP_KEPT:
-            self.utterance_rows.pop(next(iter(self.utterance_rows)))
         self._ticks_since_checkpoint = 0
 
     async def checkpoint(self) -> None:

@@ -5,8 +5,6 @@ Pure functions and one small class, free of the server, so they are tested on ar
 
 from __future__ import annotations
 
-from collections import deque
-
 import numpy as np
 
 from babbler.acoustics import measure_formants
@@ -66,27 +64,46 @@ class ActionPCA:
         if refresh_every < 1 or capacity < 2:
             raise ValueError("refresh_every must be >= 1 and capacity >= 2")
         self.refresh_every = refresh_every
-        self._actions: deque[np.ndarray] = deque(maxlen=capacity)
+        self.capacity = capacity
+        # The actions kept, a ring (capacity, dim) made (and written through, so resident) with the first
+        # action: a live robot's memory stays flat while it fills (a deque of small arrays grew ~0.2 KB a tick).
+        self._ring: np.ndarray | None = None
+        self._next = 0
+        self._count = 0
         self._since_refresh = 0
         self.mean: np.ndarray | None = None
         self.basis: np.ndarray | None = None  # (2, dim)
 
     def __len__(self) -> int:
-        return len(self._actions)
+        return self._count
 
     def add(self, action: np.ndarray) -> None:
         """Remember one action (dim,); refreshes the basis when due (or while there is none)."""
-        self._actions.append(np.asarray(action, dtype=np.float64).copy())
+        action = np.asarray(action, dtype=np.float64).reshape(-1)
+        if self._ring is None:
+            self._ring = np.full((self.capacity, action.size), np.nan)
+        elif action.size != self._ring.shape[1]:
+            raise ValueError(f"actions must have {self._ring.shape[1]} coordinates, got {action.size}")
+        self._ring[self._next] = action
+        self._next = (self._next + 1) % self.capacity
+        self._count = min(self._count + 1, self.capacity)
         self._since_refresh += 1
         if self.basis is None or self._since_refresh >= self.refresh_every:
             self.refresh()
 
+    def _points(self) -> np.ndarray:
+        """(count, dim) the actions kept, oldest first."""
+        assert self._ring is not None
+        if self._count < self.capacity:
+            return self._ring[:self._count].copy()
+        return np.concatenate([self._ring[self._next:], self._ring[:self._next]])
+
     def refresh(self) -> None:
         """Recompute mean and basis from the actions kept; no basis until two distinct actions exist."""
         self._since_refresh = 0
-        if len(self._actions) < 2:
+        if self._count < 2:
             return
-        points = np.array(self._actions)
+        points = self._points()
         mean = points.mean(axis=0)
         centred = points - mean
         if not np.any(np.abs(centred) > 1e-12):
