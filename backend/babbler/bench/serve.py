@@ -26,8 +26,16 @@ The JSON it prints (the first ``--warmup`` seconds are left out of the timings):
   reward to receiving its acknowledgement (which the server sends only after the commit);
 - ``errors``: ErrorMessages received + connections that failed + sockets closed without
   being asked to + rewards never acknowledged (``error_detail`` splits them);
-- ``rss_start_mb``, ``rss_end_mb``: the server process's resident memory (``VmRSS`` of
-  /proc/PID/status) at the end of the warm-up and at the end;
+- memory, the server process's resident set (``VmRSS`` of /proc/PID/status, sampled every second):
+  ``rss_start_mb`` at the end of the timing warm-up (``--warmup``), ``rss_warm_mb`` at the end of the
+  memory warm-up (``--memory-warmup``: the first connections, the SQLite page cache, the pages' and
+  robots' bounded buffers and the malloc arenas settle), ``rss_end_mb`` at the end, ``rss_max_mb``;
+  ``rss_growth_mb_per_min``: the least-squares slope of the samples after the memory warm-up, and
+  ``memory_flat``: whether that slope is at most :data:`FLAT_MB_PER_MIN` (1 MiB a minute: a
+  server creeping that fast would take a whole school day to grow by a third of its size; the
+  creep this bench found and removed was 3-4 MiB a minute). "Flat after warm-up" means
+  ``memory_flat``; measure it over a few minutes (``--seconds 300``): a 60 s run has less than a
+  minute of samples after the warm-up, and single steps of the allocator weigh much in it;
 - ``server_cpu_percent``: the server process's CPU time (user + system, /proc/PID/stat) over
   the measured part, per wall second (100 = one core); ``loadavg_1m``: the machine's load
   when the run started (other work on the machine slows every tick).
@@ -64,6 +72,7 @@ CHUNK_SECONDS = 0.1
 VOWELS = ("a", "i", "u", "ae", "e")
 MAX_CLIENTS = 200
 MAX_SECONDS = 3600
+FLAT_MB_PER_MIN = 1.0  # memory_flat: RSS growth after the memory warm-up at most this (MiB a minute)
 
 
 def register(benchmarks: argparse._SubParsersAction) -> None:
@@ -73,6 +82,9 @@ def register(benchmarks: argparse._SubParsersAction) -> None:
     parser.add_argument("--seconds", type=float, default=60.0, help="length of the run (default 60)")
     parser.add_argument("--warmup", type=float, default=None,
                         help="seconds left out of the timings at the start (default: min(10, seconds / 4))")
+    parser.add_argument("--memory-warmup", type=float, default=None,
+                        help="seconds before the memory growth is measured (rss_warm_mb; default: "
+                             "min(60, seconds / 4))")
     parser.add_argument("--learner", default="default")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
@@ -257,8 +269,21 @@ def _stop_server(process: subprocess.Popen) -> None:
             process.wait(10)
 
 
+def _memory(samples: list[tuple[float, float]], memory_warmup: float) -> dict[str, Any]:
+    """rss_warm_mb, rss_max_mb, rss_growth_mb_per_min and memory_flat from (seconds, MiB) samples."""
+    after = [(t, mb) for t, mb in samples if t >= memory_warmup]
+    growth = None
+    if len(after) >= 3 and after[-1][0] - after[0][0] >= 5.0:
+        t, mb = np.array(after).T
+        growth = round(float(np.polyfit(t / 60.0, mb, 1)[0]), 2)
+    return {"rss_warm_mb": after[0][1] if after else None,
+            "rss_max_mb": max((mb for _, mb in samples), default=None),
+            "rss_growth_mb_per_min": growth,
+            "memory_flat": None if growth is None else bool(growth <= FLAT_MB_PER_MIN)}
+
+
 async def _classroom(base: str, clients: list[_Client], seconds: float, warmup: float, host_token: str,
-                     pid: int, progress: bool) -> dict[str, Any]:
+                     pid: int, progress: bool, memory_warmup: float = 0.0) -> dict[str, Any]:
     start = time.monotonic()
     stop_at = start + seconds
     for client in clients:
@@ -268,10 +293,15 @@ async def _classroom(base: str, clients: list[_Client], seconds: float, warmup: 
              for c in clients]
     rss_start = cpu_start = None
     metrics: dict[str, Any] = {}
+    samples: list[tuple[float, float]] = []  # (seconds since start, RSS MiB), one a second until the end
     next_report = start + 5.0
     while not all(task.done() for task in tasks):
         await asyncio.sleep(0.2)
         now = time.monotonic()
+        if now < stop_at and (not samples or now - start >= samples[-1][0] + 1.0):
+            rss = rss_mb(pid)
+            if rss is not None:
+                samples.append((now - start, rss))
         if rss_start is None and now >= start + warmup:
             rss_start, cpu_start = rss_mb(pid), (now, _cpu_seconds(pid))
         if not metrics and now >= stop_at:
@@ -279,6 +309,8 @@ async def _classroom(base: str, clients: list[_Client], seconds: float, warmup: 
             metrics = await asyncio.to_thread(_request, f"{base}/api/host/metrics?window={seconds - warmup:g}",
                                               token=host_token)
             metrics["rss_end_mb"] = rss_mb(pid)
+            if metrics["rss_end_mb"] is not None:
+                samples.append((now - start, metrics["rss_end_mb"]))
             if cpu_start is not None and cpu_start[1] is not None and cpu_end is not None:
                 metrics["server_cpu_percent"] = round(100 * (cpu_end - cpu_start[1]) / (now - cpu_start[0]), 1)
         if progress and now >= next_report:
@@ -297,11 +329,12 @@ async def _classroom(base: str, clients: list[_Client], seconds: float, warmup: 
                                           token=host_token)
         metrics["rss_end_mb"] = rss_mb(pid)
     metrics["rss_start_mb"] = rss_start
+    metrics.update(_memory(samples, memory_warmup))
     return metrics
 
 
 def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = None, learner: str = "default",
-            progress: bool = False) -> dict[str, Any]:
+            progress: bool = False, memory_warmup: float | None = None) -> dict[str, Any]:
     """Run the classroom; returns the summary that ``--json`` prints."""
     if not 1 <= clients <= MAX_CLIENTS:
         raise ValueError(f"clients must be between 1 and {MAX_CLIENTS}, got {clients}")
@@ -310,6 +343,9 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
     warmup = min(10.0, seconds / 4) if warmup is None else float(warmup)
     if not 0 <= warmup < seconds:
         raise ValueError(f"warmup must be in [0, seconds), got {warmup}")
+    memory_warmup = min(60.0, seconds / 4) if memory_warmup is None else float(memory_warmup)
+    if not 0 <= memory_warmup < seconds:
+        raise ValueError(f"memory_warmup must be in [0, seconds), got {memory_warmup}")
     host_token = secrets.token_urlsafe(32)
     load = round(os.getloadavg()[0], 2)
     chunks = {vowel: _vowel_chunks(vowel, seed=i) for i, vowel in enumerate(VOWELS)}
@@ -326,8 +362,10 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
                                      np.random.default_rng(i), 0.0))
             if progress:
                 print(f"bench serve: server pid {process.pid} on port {port}, {clients} robots created; "
-                      f"{seconds:g} s of teaching ({warmup:g} s warm-up)", file=sys.stderr, flush=True)
-            metrics = asyncio.run(_classroom(base, pages, seconds, warmup, host_token, process.pid, progress))
+                      f"{seconds:g} s of teaching ({warmup:g} s warm-up, {memory_warmup:g} s for memory)", file=sys.stderr,
+                      flush=True)
+            metrics = asyncio.run(_classroom(base, pages, seconds, warmup, host_token, process.pid, progress,
+                                             memory_warmup))
         finally:
             _stop_server(process)
         server_log = log.read_text(errors="replace")
@@ -342,7 +380,8 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
     seen = [text for c in pages for text in c.errors_seen][:10]
     tick, state = metrics.get("tick", {}), metrics.get("state", {})
     return {
-        "clients": clients, "seconds": seconds, "warmup_s": warmup, "learner": learner,
+        "clients": clients, "seconds": seconds, "warmup_s": warmup, "memory_warmup_s": memory_warmup,
+        "learner": learner,
         "tick_p50_ms": tick.get("p50_ms"), "tick_p99_ms": tick.get("p99_ms"), "tick_max_ms": tick.get("max_ms"),
         "ticks": tick.get("count"),
         "state_p50_ms": state.get("p50_ms"), "state_p99_ms": state.get("p99_ms"),
@@ -352,7 +391,9 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
         "mic_frames_sent": sum(c.frames_sent for c in pages),
         "errors": sum(detail.values()), "error_detail": detail, "errors_seen": seen,
         "limits_hit": metrics.get("limits", {}),
-        "rss_start_mb": metrics.get("rss_start_mb"), "rss_end_mb": metrics.get("rss_end_mb"),
+        "rss_start_mb": metrics.get("rss_start_mb"), "rss_warm_mb": metrics.get("rss_warm_mb"),
+        "rss_end_mb": metrics.get("rss_end_mb"), "rss_max_mb": metrics.get("rss_max_mb"),
+        "rss_growth_mb_per_min": metrics.get("rss_growth_mb_per_min"), "memory_flat": metrics.get("memory_flat"),
         "server_cpu_percent": metrics.get("server_cpu_percent"), "loadavg_1m": load,
     }
 
@@ -361,13 +402,20 @@ def run(args: argparse.Namespace) -> int:
     from babbler.cli import UsageError
 
     try:
-        summary = measure(args.clients, args.seconds, args.warmup, args.learner, progress=True)
+        summary = measure(args.clients, args.seconds, args.warmup, args.learner, progress=True,
+                          memory_warmup=args.memory_warmup)
     except ValueError as error:
         raise UsageError(str(error)) from None
+    flat = {True: "flat", False: "NOT flat", None: "flatness unknown"}[summary["memory_flat"]]
+    memory = (f"server RSS {summary['rss_start_mb']} -> {summary['rss_warm_mb']} (after "
+              f"{summary['memory_warmup_s']:g} s) -> {summary['rss_end_mb']} MiB, "
+              f"{summary['rss_growth_mb_per_min']} MiB/min after the warm-up: {flat} "
+              f"(at most {FLAT_MB_PER_MIN:g} MiB/min)")
+    print(f"bench serve: {memory}", file=sys.stderr, flush=True)
     if args.json:
         print(json.dumps(summary))
     else:
         print(f"{summary['clients']} clients for {summary['seconds']:g} s: tick p50 {summary['tick_p50_ms']} ms, "
               f"p99 {summary['tick_p99_ms']} ms; ack p50 {summary['ack_p50_ms']} ms, p99 {summary['ack_p99_ms']} ms; "
-              f"{summary['errors']} errors; server RSS {summary['rss_start_mb']} -> {summary['rss_end_mb']} MiB")
+              f"{summary['errors']} errors; {memory}")
     return 0
