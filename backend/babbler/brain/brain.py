@@ -29,7 +29,7 @@ exactly the same state: that is how a killed session resumes (:mod:`.session`).
 
 from __future__ import annotations
 
-from collections import OrderedDict
+from collections import OrderedDict, deque
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -42,6 +42,7 @@ from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
 from babbler.memory.tree import IHDRTree
 
 BRAIN_STATE_VERSION = 1
+PROTOTYPE_QUEUE = 3  # the brain's prototype updating queue across contexts (HCGS's own default length)
 
 
 @dataclass(frozen=True)
@@ -135,6 +136,8 @@ class Brain:
     outstanding: OrderedDict[int, _Outstanding] = field(default_factory=OrderedDict)
     resolved: OrderedDict[int, int] = field(default_factory=OrderedDict)  # utterance id -> context id
     last_action: np.ndarray | None = None
+    # (context id, reorganisation count, micro-cluster index) of the last prototypes visited, newest first
+    recent_prototypes: deque[tuple[int, int, int]] = field(default_factory=lambda: deque(maxlen=PROTOTYPE_QUEUE))
 
     _RESOLVED_MEMORY = 4096  # how many resolved utterance ids are remembered to tell duplicates from unknowns
 
@@ -204,7 +207,7 @@ class Brain:
         self.expire(now)
         waiting = self.outstanding.pop(utterance_id, None)
         if waiting is not None:
-            self.learners[waiting.context_id].feedback(label)
+            self._feedback(waiting.context_id, label)
             self._remember_resolved(utterance_id, waiting.context_id)
             return RewardOutcome(utterance_id, label, "applied", waiting.context_id)
         if utterance_id in self.resolved:
@@ -222,11 +225,32 @@ class Brain:
             if now - waiting.spoken_at <= self.config.reward_window:
                 break
             self.outstanding.popitem(last=False)
-            self.learners[waiting.context_id].feedback(None)
+            self._feedback(waiting.context_id, None)
             # Negative marks "resolved without reward": a reward arriving now is late, not a duplicate.
             self._remember_resolved(utterance_id, -1)
             expired.append(utterance_id)
         return expired
+
+    def _feedback(self, context_id: int, label: str | None) -> None:
+        """Give ``label`` to the context's learner; with HCGS, carry the update along the brain's queue.
+
+        Thesis §5.2.5: the prototype updating queue holds the last few prototypes the robot
+        visited, in any context. A learner's own queue covers its context; here a rewarded
+        prototype's fresh Q flows (eq. 5.19) to the recent prototypes of *other* contexts,
+        most recent first, for learners that expose ``propagate`` (HCGS).
+        """
+        learner = self.learners[context_id]
+        learner.feedback(label)
+        key = getattr(learner, "last_prototype", None)
+        if key is None:
+            return
+        if label is not None:
+            value = learner.prototype_value(key)
+            for other, generation, index in self.recent_prototypes:
+                if other == context_id or value is None:
+                    continue
+                value = self.learners[other].propagate((generation, index), value)
+        self.recent_prototypes.appendleft((context_id, *key))
 
     def _remember_resolved(self, utterance_id: int, context_id: int) -> None:
         self.resolved[utterance_id] = context_id
@@ -259,6 +283,7 @@ class Brain:
             "outstanding": [[uid, w.context_id, w.spoken_at] for uid, w in self.outstanding.items()],
             "resolved": [[uid, cid] for uid, cid in self.resolved.items()],
             "last_action": self.last_action,
+            "recent_prototypes": [list(entry) for entry in self.recent_prototypes],
         }
 
     @classmethod
@@ -285,6 +310,10 @@ class Brain:
             brain.resolved[int(uid)] = int(cid)
         if state.get("last_action") is not None:
             brain.last_action = np.asarray(state["last_action"], dtype=np.float64)
+        for entry in state.get("recent_prototypes", []):  # absent in brains saved before the queue
+            if len(entry) != 3 or int(entry[0]) not in brain.learners:
+                raise ValueError(f"recent prototype {entry!r} names no known context")
+            brain.recent_prototypes.append(tuple(int(v) for v in entry))
         return brain
 
 

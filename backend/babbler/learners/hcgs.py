@@ -251,6 +251,7 @@ class HCGS(Learner):
         if self.reorganise == "fixed":
             self._set_region(self.start, self.radius0)
         self._queue: list[int] = []
+        self._last_index: int | None = None  # the micro-cluster of the last uttered action
         self.since_reorganise = 0
         self.bads = 0
         self.reorganisations = 0
@@ -312,6 +313,7 @@ class HCGS(Learner):
     def _feedback(self, x: np.ndarray, label: Label) -> None:
         self._version += 1
         index = self.micro.observe(x, recycle=self.reorganise == "fixed" and self.recycle)  # eqs. 5.6–5.7
+        self._last_index = index
         if index in self._queue:
             self._queue.remove(index)
         self._queue.insert(0, index)
@@ -380,6 +382,35 @@ class HCGS(Learner):
         self.since_reorganise = 0
         self.reorganisations += 1
 
+    # -- the brain's queue across contexts ------------------------------------------------------
+    # Thesis §5.2.5: the prototype updating queue holds the *recent prototypes*, whichever context
+    # they belong to. This learner's own queue covers its context; the brain chains the others
+    # through these three methods. A key is (reorganisation count, micro-cluster index): a
+    # reorganisation renumbers the clusters, so older keys go stale and stop the chain.
+
+    @property
+    def last_prototype(self) -> tuple[int, int] | None:
+        """Key of the micro-cluster that absorbed the last uttered action (after its feedback)."""
+        if self._last_index is None:
+            return None
+        return (self.reorganisations, int(self._last_index))
+
+    def prototype_value(self, key: tuple[int, int]) -> float | None:
+        """Q of the micro-cluster ``key``, or None if the key is stale."""
+        generation, index = key
+        if generation != self.reorganisations or not 0 <= index < self.micro.size:
+            return None
+        return float(self.micro._q[index])
+
+    def propagate(self, key: tuple[int, int], upstream: float) -> float | None:
+        """Eq. 5.19 for micro-cluster ``key``: ``Q ← (1 − α) Q + α γ upstream``; the new Q, or None if stale."""
+        if self.prototype_value(key) is None:
+            return None
+        index = key[1]
+        self.micro._q[index] = (1.0 - self.alpha) * self.micro._q[index] + self.alpha * self.gamma * float(upstream)
+        self._version += 1
+        return float(self.micro._q[index])
+
     # -- estimate, options and state --------------------------------------------------------
     def best(self) -> np.ndarray:
         """The CG exploitation result on the current model (``start`` while fewer than ``min_clusters``)."""
@@ -411,6 +442,7 @@ class HCGS(Learner):
             "hi": self.hi.copy(), "centre": self.centre.copy(), "radius": self.radius, "anchor": self.anchor.copy(),
             "queue": list(self._queue), "since_reorganise": self.since_reorganise, "bads": self.bads,
             "reorganisations": self.reorganisations, "exploits": self.exploits, "last_exploit": self._last_exploit,
+            "last_index": self._last_index,
         }
 
     def _load_state(self, state: dict[str, Any]) -> None:
@@ -427,5 +459,7 @@ class HCGS(Learner):
         self.reorganisations = int(state["reorganisations"])
         self.exploits = int(state["exploits"])
         self._last_exploit = bool(state["last_exploit"])
+        last = state.get("last_index")  # absent in states saved before the brain's queue existed
+        self._last_index = None if last is None else int(last)
         self._version += 1
         self._best_cache = None

@@ -169,3 +169,28 @@ def test_a_config_saved_before_babbling_existed_loads_without_it():
     old = BrainConfig(seed=2).to_dict()
     del old["babbling"]
     assert BrainConfig.from_dict(old).babbling is False
+
+
+def test_hcgs_rewards_flow_back_to_the_recent_prototypes_of_other_contexts():
+    """Thesis §5.2.5: the prototype updating queue spans contexts (eq. 5.19 across learners)."""
+    brain = Brain.create(BrainConfig(learner="hcgs", seed=5))
+    cues = [brain.body.cue(v) for v in ("a", "i")]
+    now = 0.0
+    for cue in cues:  # two contexts, met once each (silent)
+        assert brain.tick(cue, now=now).is_new_context
+        now += 1.0
+    first = brain.tick(cues[0], now=now)
+    brain.reward(first.utterance_id, "none", now=now + 0.5)  # context a's prototype enters the queue
+    a_learner = brain.learners[first.context_id]
+    key = a_learner.last_prototype
+    before = a_learner.prototype_value(key)
+    second = brain.tick(cues[1], now=now + 1.0)
+    assert second.context_id != first.context_id
+    brain.reward(second.utterance_id, "good", now=now + 1.5)
+    i_learner = brain.learners[second.context_id]
+    upstream = i_learner.prototype_value(i_learner.last_prototype)
+    expected = (1 - a_learner.alpha) * before + a_learner.alpha * a_learner.gamma * upstream
+    assert upstream > 0 and a_learner.prototype_value(key) == pytest.approx(expected)
+    assert [entry[0] for entry in brain.recent_prototypes] == [second.context_id, first.context_id]
+    restored = Brain.from_state_dict(brain.state_dict())
+    assert list(restored.recent_prototypes) == list(brain.recent_prototypes)

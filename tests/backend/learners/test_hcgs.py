@@ -268,3 +268,18 @@ def test_fixed_gets_twenty_times_closer_noise_free_in_2d():
                 successes += 1
                 break
     assert successes >= 4
+
+
+def test_the_brains_queue_keys_go_stale_when_the_clusters_are_renumbered():
+    learner = learners.create("hcgs", dim=3, start=np.full(3, 0.5), seed=1, reorganise="thesis",
+                              reorganise_every=2)
+    learner.propose()
+    learner.feedback("good")
+    key = learner.last_prototype
+    value = learner.prototype_value(key)
+    updated = learner.propagate(key, 1.0)
+    assert updated == pytest.approx((1 - learner.alpha) * value + learner.alpha * learner.gamma * 1.0)
+    learner.propose()
+    learner.feedback("none")  # the second feedback reorganises (§5.2.7): clusters renumbered
+    assert learner.reorganisations == 1
+    assert learner.prototype_value(key) is None and learner.propagate(key, 1.0) is None
