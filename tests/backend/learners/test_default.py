@@ -226,6 +226,22 @@ def test_history_stops_storing_past_max_history_and_restores_identically():
     assert len(learner.history._spoken) <= max_history + 1 and learner.history.size == 200
 
 
+def test_a_bounded_history_proposes_exactly_what_an_unbounded_one_did():
+    """Stopping the history at max_history changes no proposal: the arrays past it were never read."""
+    from babbler.learners.bisection.history import History
+
+    bounded = learners.create("default", dim=3, start=np.full(3, 0.3), seed=11, max_history=40)
+    unbounded = learners.create("default", dim=3, start=np.full(3, 0.3), seed=11, max_history=40)
+    unbounded.history = History(unbounded.start, limit=None)
+    labels = np.random.default_rng(7).choice(["good", "none", "bad", None], size=160)
+    for label in labels:
+        np.testing.assert_array_equal(bounded.propose(), unbounded.propose())
+        bounded.feedback(label)
+        unbounded.feedback(label)
+    assert unbounded.history.spoken.shape == (160,) and bounded.history.spoken.shape == (40,)
+    np.testing.assert_array_equal(bounded.best(), unbounded.best())
+
+
 def test_an_unbounded_history_state_is_cut_on_restore():
     """A state saved before the history was bounded (every utterance stored) restores to the bound and
     continues as the learner that saved it."""
