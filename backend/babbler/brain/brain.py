@@ -109,6 +109,37 @@ class _Outstanding:
     spoken_at: float
 
 
+class ResolvedUtterances:
+    """The most recent resolved utterance ids and where each went, in fixed memory.
+
+    Tells a reward for a resolved utterance (*duplicate*, or *late* when its window closed with
+    no reward: context -1) from one naming an id never spoken (*unknown*). A ring indexed by
+    ``id % capacity`` keeps the newest ``capacity`` ids (ids only grow, and an utterance is
+    resolved within its reward window, long before ``capacity`` newer ones), in 2 × 8 bytes
+    each: a dict cost ~116 bytes an entry and grew for the first hour of every robot.
+    """
+
+    def __init__(self, capacity: int = 4096) -> None:
+        self._ids = np.full(capacity, -1, dtype=np.int64)
+        self._contexts = np.zeros(capacity, dtype=np.int64)
+
+    def add(self, utterance_id: int, context_id: int) -> None:
+        slot = utterance_id % len(self._ids)
+        if utterance_id >= self._ids[slot]:
+            self._ids[slot], self._contexts[slot] = utterance_id, context_id
+
+    def get(self, utterance_id: int) -> int | None:
+        """The context id it went to (-1: resolved without reward), or None if not remembered."""
+        slot = utterance_id % len(self._ids)
+        return int(self._contexts[slot]) if self._ids[slot] == utterance_id else None
+
+    def items(self) -> list[tuple[int, int]]:
+        """(utterance id, context id) pairs remembered, oldest first."""
+        kept = np.flatnonzero(self._ids >= 0)
+        order = kept[np.argsort(self._ids[kept])]
+        return [(int(self._ids[i]), int(self._contexts[i])) for i in order]
+
+
 @dataclass(frozen=True)
 class RewardOutcome:
     """Where a reward went: status is "applied", "late", "duplicate" or "unknown"."""
@@ -134,12 +165,11 @@ class Brain:
     tick_count: int = 0
     next_utterance_id: int = 1
     outstanding: OrderedDict[int, _Outstanding] = field(default_factory=OrderedDict)
-    resolved: OrderedDict[int, int] = field(default_factory=OrderedDict)  # utterance id -> context id
+    resolved: "ResolvedUtterances" = field(default_factory=lambda: ResolvedUtterances())
     last_action: np.ndarray | None = None
     # (context id, reorganisation count, micro-cluster index) of the last prototypes visited, newest first
     recent_prototypes: deque[tuple[int, int, int]] = field(default_factory=lambda: deque(maxlen=PROTOTYPE_QUEUE))
 
-    _RESOLVED_MEMORY = 4096  # how many resolved utterance ids are remembered to tell duplicates from unknowns
 
     @classmethod
     def create(cls, config: BrainConfig) -> "Brain":
@@ -210,8 +240,8 @@ class Brain:
             self._feedback(waiting.context_id, label)
             self._remember_resolved(utterance_id, waiting.context_id)
             return RewardOutcome(utterance_id, label, "applied", waiting.context_id)
-        if utterance_id in self.resolved:
-            context_id = self.resolved[utterance_id]
+        context_id = self.resolved.get(utterance_id)
+        if context_id is not None:
             if context_id >= 0:
                 return RewardOutcome(utterance_id, label, "duplicate", context_id)
             return RewardOutcome(utterance_id, label, "late")
@@ -253,9 +283,7 @@ class Brain:
         self.recent_prototypes.appendleft((context_id, *key))
 
     def _remember_resolved(self, utterance_id: int, context_id: int) -> None:
-        self.resolved[utterance_id] = context_id
-        while len(self.resolved) > self._RESOLVED_MEMORY:
-            self.resolved.popitem(last=False)
+        self.resolved.add(utterance_id, context_id)
 
     # ---------------------------------------------------------------- queries
     def best_action(self, context_id: int) -> np.ndarray:
@@ -307,7 +335,7 @@ class Brain:
                 raise ValueError(f"outstanding utterance {uid} names unknown context {cid}")
             brain.outstanding[int(uid)] = _Outstanding(int(cid), float(spoken_at))
         for uid, cid in state["resolved"]:
-            brain.resolved[int(uid)] = int(cid)
+            brain.resolved.add(int(uid), int(cid))
         if state.get("last_action") is not None:
             brain.last_action = np.asarray(state["last_action"], dtype=np.float64)
         for entry in state.get("recent_prototypes", []):  # absent in brains saved before the queue

@@ -194,3 +194,15 @@ def test_hcgs_rewards_flow_back_to_the_recent_prototypes_of_other_contexts():
     assert [entry[0] for entry in brain.recent_prototypes] == [second.context_id, first.context_id]
     restored = Brain.from_state_dict(brain.state_dict())
     assert list(restored.recent_prototypes) == list(brain.recent_prototypes)
+
+
+def test_resolved_utterances_keep_the_newest_ids_in_fixed_memory():
+    from babbler.brain.brain import ResolvedUtterances
+
+    resolved = ResolvedUtterances(capacity=8)
+    for uid in range(1, 21):
+        resolved.add(uid, uid % 3 - 1)
+    assert [uid for uid, _ in resolved.items()] == list(range(13, 21))
+    assert resolved.get(20) == 20 % 3 - 1 and resolved.get(12) is None and resolved.get(99) is None
+    resolved.add(5, 1)  # an id older than what its slot holds never evicts the newer one
+    assert resolved.get(13) is not None and resolved.get(5) is None

@@ -59,6 +59,7 @@ def test_long_episodes_keep_the_step_function_bounded():
         posterior.observe_cut(0, float(np.clip(0.3 + 0.05 * rng.standard_normal(), 0.01, 0.99)),
                               bool(rng.random() < 0.5), "bad" if rng.random() < 0.6 else "none")
     assert posterior.count[0] <= 256
+    assert posterior.loglik.shape[2] <= 258 and posterior.edges.shape[1] <= 259  # the arrays stop growing too
     marginals = posterior.marginals()
     assert marginals.mass.sum() + marginals.atom0[0] + marginals.atom1[0] == pytest.approx(1.0)
     assert np.all(np.diff(posterior.edges[0, :posterior.count[0] + 1]) >= 0)

@@ -217,9 +217,12 @@ class FactorisedPosterior:
         return index
 
     def _grow(self) -> None:
+        # Double, but never past what a row can hold (coarsening keeps count <= _MAX_SEGMENTS + 1, and a
+        # split needs one more): long episodes then stop growing at ~145 KB per learner, not twice that.
         size = self.loglik.shape[2]
-        self.edges = np.concatenate([self.edges, np.ones((self.dim, size))], axis=1)
-        self.loglik = np.concatenate([self.loglik, np.zeros(self.loglik.shape)], axis=2)
+        extra = min(size, _MAX_SEGMENTS + 2 - size)
+        self.edges = np.concatenate([self.edges, np.ones((self.dim, extra))], axis=1)
+        self.loglik = np.concatenate([self.loglik, np.zeros((self.dim, self.loglik.shape[1], extra))], axis=2)
 
     def _coarsen(self, j: int) -> None:
         """Merge the interior neighbours holding the least likelihood mass until row ``j`` is 3/4 full.
