@@ -1,5 +1,5 @@
 import { useCallback, useEffect, useState, useSyncExternalStore } from 'react';
-import { getRobot, listRobots, type Robot } from './api/rest';
+import { getRobot, listRobots, robotListError, type Robot } from './api/rest';
 import { AccessNotice } from './components/AccessNotice';
 import { Gallery } from './components/Gallery';
 import { Plots } from './components/Plots';
@@ -28,7 +28,7 @@ export function App() {
       setLoadError(null);
       return list;
     } catch (error) {
-      setLoadError(error instanceof Error ? error.message : String(error));
+      setLoadError(robotListError(error));
       return [];
     }
   }, []);

@@ -1,12 +1,19 @@
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { ApiError, brainUrl, createRobot, deleteRobot, listRobots, parseGallery, parsePbTokens, parseVowels } from './rest';
+import { ApiError, brainUrl, createRobot, deleteRobot, listRobots, parseGallery, parsePbTokens, parseVowels, robotListError } from './rest';
 import { fakeFetch } from './fake-fetch';
 import { Tokens } from './tokens';
 
 const shared = (name: string) => JSON.parse(readFileSync(new URL(`../../../shared/${name}`, import.meta.url), 'utf8'));
 
 describe('REST client', () => {
+  it('keeps quiet when a classroom server reserves the robot list to the host', () => {
+    expect(robotListError(new ApiError('this token is not the host token', 403))).toBeNull();
+    expect(robotListError(new ApiError('a token is needed', 401))).toBeNull();
+    expect(robotListError(new ApiError('HTTP 500 Internal Server Error', 500))).toBe('HTTP 500 Internal Server Error');
+    expect(robotListError(new TypeError('Failed to fetch'))).toBe('Failed to fetch');
+  });
+
   it('creates a robot with a JSON POST and reads it back', async () => {
     const f = fakeFetch(201, { id: 3, name: 'Ada', learner: 'dudc', voice: 'child', ticks: 0, contexts: 0, created_at: 1.5, config: {} });
     const robot = await createRobot({ name: 'Ada', learner: 'dudc', voice: 'child' }, { fetch: f.fetch });

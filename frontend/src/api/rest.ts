@@ -127,6 +127,16 @@ function listOf(v: unknown, key: string): unknown[] {
   throw new ApiError(`expected a list of ${key}, got ${JSON.stringify(v)?.slice(0, 80)}`);
 }
 
+/**
+ * What the page says when the robot list cannot be had, or null when there is nothing to say: on a
+ * classroom server the list is the host's (401/403 without the host token), and a student's page
+ * knows its own robot by its token, so that refusal is expected, not an error.
+ */
+export function robotListError(error: unknown): string | null {
+  if (error instanceof ApiError && (error.status === 401 || error.status === 403)) return null;
+  return error instanceof Error ? error.message : String(error);
+}
+
 export async function listRobots(options: ApiOptions = {}): Promise<Robot[]> {
   return listOf(await json('/api/robots', {}, options), 'robots').map(parseRobot);
 }
