@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
-import socket
 import struct
 import tempfile
 import threading
@@ -30,7 +29,7 @@ import urllib.request
 from pathlib import Path
 from typing import Any
 
-import numpy as np
+from babbler.bench._common import free_port, percentiles_ms
 
 _HEADER = struct.Struct("<4sIII")
 
@@ -44,18 +43,8 @@ def register(benchmarks: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
-
-
 def _percentiles(values: list[float]) -> dict[str, float | None]:
-    if not values:
-        return {"p50_ms": None, "p99_ms": None, "max_ms": None}
-    ms = np.array(values) * 1000.0
-    return {"p50_ms": round(float(np.percentile(ms, 50)), 2), "p99_ms": round(float(np.percentile(ms, 99)), 2),
-            "max_ms": round(float(ms.max()), 2)}
+    return dict(zip(("p50_ms", "p99_ms", "max_ms"), percentiles_ms(values), strict=True))
 
 
 async def _drive(url: str, rewards: int, timeout: float, probe: Any) -> tuple[list[float], list[float]]:
@@ -94,7 +83,7 @@ def measure(rewards: int = 50, learner: str = "default", timeout: float = 30.0) 
     from babbler.server.settings import Settings
 
     with tempfile.TemporaryDirectory() as folder:
-        port = _free_port()
+        port = free_port()
         settings = Settings(port=port, db_path=Path(folder) / "bench.sqlite3", frontend_dist=Path(folder) / "none",
                             pacing="turn-taking", tick_seconds=0.1, max_messages_per_second=1000)
         app = create_app(settings)

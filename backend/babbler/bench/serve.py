@@ -51,7 +51,6 @@ import json
 import os
 import secrets
 import signal
-import socket
 import struct
 import subprocess
 import sys
@@ -64,6 +63,7 @@ from typing import Any
 
 import numpy as np
 
+from babbler.bench._common import free_port, percentiles_ms
 from babbler.server.metrics import rss_mb
 
 _HEADER = struct.Struct("<4sIII")
@@ -90,12 +90,6 @@ def register(benchmarks: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def _free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return int(probe.getsockname()[1])
-
-
 def _cpu_seconds(pid: int) -> float | None:
     """User + system CPU seconds of process ``pid`` so far (/proc/PID/stat), None if unknown."""
     try:
@@ -103,14 +97,6 @@ def _cpu_seconds(pid: int) -> float | None:
         return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
     except (OSError, ValueError, IndexError):
         return None
-
-
-def _percentiles(values: list[float]) -> tuple[float | None, float | None, float | None]:
-    if not values:
-        return None, None, None
-    ms = np.array(values) * 1000.0
-    return (round(float(np.percentile(ms, 50)), 2), round(float(np.percentile(ms, 99)), 2),
-            round(float(ms.max()), 2))
 
 
 def _vowel_chunks(vowel: str, seed: int) -> list[bytes]:
@@ -350,7 +336,7 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
     load = round(os.getloadavg()[0], 2)
     chunks = {vowel: _vowel_chunks(vowel, seed=i) for i, vowel in enumerate(VOWELS)}
     with tempfile.TemporaryDirectory(prefix="babbler-bench-serve-") as folder:
-        port = _free_port()
+        port = free_port()
         process, log = _start_server(Path(folder), port, host_token)
         base = f"http://127.0.0.1:{port}"
         try:
@@ -369,7 +355,7 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
         finally:
             _stop_server(process)
         server_log = log.read_text(errors="replace")
-    ack_p50, ack_p99, ack_max = _percentiles([a for c in pages for a in c.acks])
+    ack_p50, ack_p99, ack_max = percentiles_ms([a for c in pages for a in c.acks])
     detail = {
         "error_messages": sum(c.error_messages for c in pages),
         "failed_connections": sum(c.failed for c in pages),

@@ -14,7 +14,7 @@ import json
 import sqlite3
 import struct
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -167,18 +167,25 @@ def _unchanged(room: Classroom, before: dict[str, Any]) -> None:
     assert room.quiet.wait_type("status")["message"] == "already paused"
 
 
-def test_fuzzed_text_messages_change_no_other_robot(classroom: Classroom) -> None:
-    before = classroom.rows()
+def _fuzz(classroom: Classroom, messages: st.SearchStrategy, deliver: Callable[[Any], None]) -> Counter[str]:
+    """Deliver 1500 drawn ``messages`` on the fuzzed robot's socket, each followed by a probe;
+    returns how often each error code came back."""
     count = iter(range(10**6, 10**7))
     codes: Counter[str] = Counter()
 
     @settings(FUZZ, max_examples=1500)
-    @given(text_messages)
-    def send(text: str) -> None:
-        classroom.fuzzed.ws.send_text(text)
+    @given(messages)
+    def send(message: Any) -> None:
+        deliver(message)
         classroom.probe(next(count), codes)
 
     send()
+    return codes
+
+
+def test_fuzzed_text_messages_change_no_other_robot(classroom: Classroom) -> None:
+    before = classroom.rows()
+    codes = _fuzz(classroom, text_messages, classroom.fuzzed.ws.send_text)
     assert {"bad_json", "bad_message", "too_large", "protocol"} <= set(codes), codes
     assert "internal" not in codes, codes  # no message made the server fail
     _unchanged(classroom, before)
@@ -186,16 +193,7 @@ def test_fuzzed_text_messages_change_no_other_robot(classroom: Classroom) -> Non
 
 def test_fuzzed_binary_frames_change_no_other_robot(classroom: Classroom) -> None:
     before = classroom.rows()
-    count = iter(range(10**6, 10**7))
-    codes: Counter[str] = Counter()
-
-    @settings(FUZZ, max_examples=1500)
-    @given(binary_messages)
-    def send(frame: bytes) -> None:
-        classroom.fuzzed.ws.send_bytes(frame)
-        classroom.probe(next(count), codes)
-
-    send()
+    codes = _fuzz(classroom, binary_messages, classroom.fuzzed.ws.send_bytes)
     assert {"bad_audio", "too_large"} <= set(codes) and "internal" not in codes, codes
     # The fuzzed robot heard noise at any rate and still ticks on it.
     classroom.fuzzed.ws.send_bytes(encode_audio(2, 0, 48000, np.sin(np.arange(4800) / 5.0) * 0.5))
