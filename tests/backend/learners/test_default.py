@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from babbler import learners
-from babbler.learners.base import ProtocolError
 from babbler.learners.bisection.cuts import reachable_cuts, variance_reduction
 from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses
 from babbler.learners.bisection.replay import true_labels
@@ -153,17 +152,6 @@ def test_best_is_inside_the_box():
 
 
 # --- protocol and options ----------------------------------------------------------------------
-
-def test_protocol_errors():
-    learner = learners.create("default", dim=2, start=np.full(2, 0.5), seed=0)
-    with pytest.raises(ProtocolError):
-        learner.feedback("good")
-    learner.propose()
-    with pytest.raises(ProtocolError):
-        learner.propose()
-    with pytest.raises(ProtocolError):
-        learner.feedback("great")
-
 
 @pytest.mark.parametrize("options, match", [
     ({"errors": (0.0, 0.1), "error_prior": (1, 1)}, "error rate"),

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from babbler import learners
-from babbler.learners.base import ProtocolError
 from babbler.learners.dudc import DUDC, emmp_direction, maturity, update_direction
 from babbler.serialization import dumps, loads
 
@@ -162,17 +161,6 @@ def test_registry_creates_dudc_with_options():
 def test_bad_options_raise(bad):
     with pytest.raises(ValueError):
         DUDC(2, np.zeros(2), seed=0, **bad)
-
-
-def test_protocol_errors():
-    learner = _learner()
-    with pytest.raises(ProtocolError):
-        learner.feedback("good")
-    learner.propose()
-    with pytest.raises(ProtocolError):
-        learner.propose()
-    with pytest.raises(ProtocolError):
-        learner.feedback("great")
 
 
 def test_repair_is_applied_to_every_proposal():

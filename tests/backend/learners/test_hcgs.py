@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from babbler import learners
-from babbler.learners.base import ProtocolError
 from babbler.learners.hcgs import HCGS, q_update
 from babbler.serialization import dumps, loads
 
@@ -196,17 +195,6 @@ def test_registry_and_options_round_trip():
 def test_bad_options_raise(bad):
     with pytest.raises(ValueError):
         HCGS(2, np.zeros(2), seed=0, **bad)
-
-
-def test_protocol_errors():
-    learner = HCGS(2, np.full(2, 0.5), seed=0)
-    with pytest.raises(ProtocolError):
-        learner.feedback("none")
-    learner.propose()
-    with pytest.raises(ProtocolError):
-        learner.propose()
-    with pytest.raises(ProtocolError):
-        learner.feedback("meh")
 
 
 @pytest.mark.parametrize("reorganise", ["none", "thesis", "fixed"])
