@@ -165,11 +165,10 @@ class Brain:
     tick_count: int = 0
     next_utterance_id: int = 1
     outstanding: OrderedDict[int, _Outstanding] = field(default_factory=OrderedDict)
-    resolved: "ResolvedUtterances" = field(default_factory=lambda: ResolvedUtterances())
+    resolved: ResolvedUtterances = field(default_factory=ResolvedUtterances)
     last_action: np.ndarray | None = None
     # (context id, reorganisation count, micro-cluster index) of the last prototypes visited, newest first
     recent_prototypes: deque[tuple[int, int, int]] = field(default_factory=lambda: deque(maxlen=PROTOTYPE_QUEUE))
-
 
     @classmethod
     def create(cls, config: BrainConfig) -> "Brain":
@@ -238,7 +237,7 @@ class Brain:
         waiting = self.outstanding.pop(utterance_id, None)
         if waiting is not None:
             self._feedback(waiting.context_id, label)
-            self._remember_resolved(utterance_id, waiting.context_id)
+            self.resolved.add(utterance_id, waiting.context_id)
             return RewardOutcome(utterance_id, label, "applied", waiting.context_id)
         context_id = self.resolved.get(utterance_id)
         if context_id is not None:
@@ -257,7 +256,7 @@ class Brain:
             self.outstanding.popitem(last=False)
             self._feedback(waiting.context_id, None)
             # Negative marks "resolved without reward": a reward arriving now is late, not a duplicate.
-            self._remember_resolved(utterance_id, -1)
+            self.resolved.add(utterance_id, -1)
             expired.append(utterance_id)
         return expired
 
@@ -277,13 +276,11 @@ class Brain:
         if label is not None:
             value = learner.prototype_value(key)
             for other, generation, index in self.recent_prototypes:
-                if other == context_id or value is None:
-                    continue
-                value = self.learners[other].propagate((generation, index), value)
+                if value is None:  # a stale key ends the chain
+                    break
+                if other != context_id:  # the learner's own queue already covered its context
+                    value = self.learners[other].propagate((generation, index), value)
         self.recent_prototypes.appendleft((context_id, *key))
-
-    def _remember_resolved(self, utterance_id: int, context_id: int) -> None:
-        self.resolved.add(utterance_id, context_id)
 
     # ---------------------------------------------------------------- queries
     def best_action(self, context_id: int) -> np.ndarray:
@@ -366,9 +363,12 @@ def validate_brain_tree(state: Any) -> None:
             raise ValueError(f"brain field {key!r} is missing or not a {kind.__name__}")
     config = state["config"]
     if not set(_CONFIG_TYPES) - _CONFIG_OPTIONAL <= set(config) <= set(_CONFIG_TYPES):
-        raise ValueError(f"brain config must have the keys {sorted(_CONFIG_TYPES)} ({', '.join(sorted(_CONFIG_OPTIONAL))} optional)")
+        optional = ", ".join(sorted(_CONFIG_OPTIONAL))
+        raise ValueError(f"brain config must have the keys {sorted(_CONFIG_TYPES)} ({optional} optional)")
     for key, kind in _CONFIG_TYPES.items():
-        if key in config and (not isinstance(config[key], kind) or (isinstance(config[key], bool) and kind is not bool)):
+        if key not in config:
+            continue
+        if not isinstance(config[key], kind) or (isinstance(config[key], bool) and kind is not bool):
             raise ValueError(f"brain config {key!r} has the wrong type")
     if config["learner"] not in learner_registry.names():
         raise ValueError(f"brain config names unknown learner {config['learner']!r}")

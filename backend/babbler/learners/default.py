@@ -153,7 +153,8 @@ class DefaultLearner(Learner):
                 "model_prior": list(self.model_prior), "probe_threshold": self.probe_threshold,
                 "min_step": self.min_step, "step_gain": self.step_gain, "draws_per_error": self.draws_per_error,
                 "refresh_every": self.refresh_every, "gate": self.gate, "max_history": self.max_history,
-                "prior_width": None if self.prior_width is None else list(self.prior_width), "prior_mass": self.prior_mass}
+                "prior_width": None if self.prior_width is None else list(self.prior_width),
+                "prior_mass": self.prior_mass}
 
     # --- beliefs -----------------------------------------------------------------------------
 
