@@ -30,6 +30,12 @@ from 3.4-12.8 (5 of 10 runs ended on a silent or nasal plateau) to 0.5-4.2 (none
 The widths are fixed by the controls' physiology, not fitted to any teacher's targets.
 Only learners with a ``prior_width`` option use them (the default learner); DUDC and HCGS
 explore as the thesis describes.
+
+A robot's default learner also keeps to the placement models interior, faces and vertex
+(:data:`ROBOT_MODEL_PRIOR`): the benchmark's "central" model (targets clustered at the middle of
+the box) has no meaning for a vocal tract, whose reference point is its rest posture — the
+babbling prior's job. Corner search never runs in a robot (it needs a learner without a
+feasibility repair, and the mouth's formant order is one).
 """
 
 from __future__ import annotations
@@ -43,11 +49,16 @@ BABBLING_WIDTHS: dict[str, float] = {
     "ag": 0.05, "ap": 0.05, "ps": 0.05, "al": 0.05, "an": 0.05,
 }
 BABBLING_MASS = 0.9
+ROBOT_MODEL_PRIOR = (0.4, 0.2, 0.4)  # interior, faces, vertex: the default learner's placement models in a robot
 _LEARNERS_WITH_A_PRIOR = frozenset({"default"})
 
 
 def learner_options(learner: str, babbling: bool) -> dict[str, Any]:
-    """Keyword options for a new context's ``learner``: the babbling prior if it takes one."""
-    if not babbling or learner not in _LEARNERS_WITH_A_PRIOR:
+    """Keyword options for a new context's ``learner``: the robot's placement models, and the babbling
+    prior if ``babbling``, for a learner that takes them (others: none)."""
+    if learner not in _LEARNERS_WITH_A_PRIOR:
         return {}
-    return {"prior_width": tuple(BABBLING_WIDTHS[c.name] for c in CONTROLS), "prior_mass": BABBLING_MASS}
+    options: dict[str, Any] = {"model_prior": ROBOT_MODEL_PRIOR}
+    if babbling:
+        options.update(prior_width=tuple(BABBLING_WIDTHS[c.name] for c in CONTROLS), prior_mass=BABBLING_MASS)
+    return options

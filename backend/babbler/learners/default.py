@@ -10,9 +10,24 @@ Design (measured under ST-1; see ``babbler bench table61`` and the notes in ``re
   (:mod:`~babbler.learners.bisection.posterior`; probabilistic bisection, Horstein 1963;
   Waeber, Frazier & Henderson 2013).
 - **Unknown error rate and placement.** A Bayesian mixture over error rates ``e`` and
-  three prior shapes per coordinate (uniform; uniform plus face atoms; vertex: the
-  faces only), so the same learner runs at 0% and 25% error and snaps onto faces and
-  corners when the answers say so.
+  four prior shapes per coordinate (uniform; uniform plus face atoms; vertex: the faces
+  only; central: most of the density in the middle ``±central_window`` of the range), so
+  the same learner runs at 0% and 25% error, snaps onto faces and corners when the
+  answers say so, and narrows its search when they say the target is mid-range. The
+  placement models are a hierarchical prior over *where targets tend to lie*; they are
+  the benchmark's three placements (Joshi 2003 §6.1: center, boundary, random), which is
+  why a robot's brain keeps only the first three and uses its babbling prior instead
+  (:mod:`babbler.brain.babbling`). Measured without the central model and corner search
+  in ``results/README.md``.
+- **Corner search.** While the vertex model holds at least ``corner_threshold`` of the
+  weight (until it drops below ``corner_exit`` times that; to restart, it needs 0.5), the
+  learner utters the
+  corner whose answer tells most about which corner is the target, from the exact replay
+  of the episode for every corner (:mod:`~babbler.learners.bisection.vertices`): a move of
+  several coordinates between corners tests several of them in one answer, which
+  one-coordinate cuts cannot. When the search ends, the next utterance returns to the
+  posterior estimate (from a corner, a one-coordinate move reaches only half of each
+  coordinate's cuts). Only without a repair and for ``dim <= 10``.
 - **What cuts leave out.** Absolute Good labels (``|u - t| <= |u_0 - t| / 2^(k+1)``, an
   Apollonius ball), the comparisons of probes, and the error-rate evidence of spoken
   Goods are restored by replaying the exact teacher for stratified posterior draws
@@ -40,7 +55,12 @@ error_prior : tuple of float > 0, default (4, 3, 2, 1.5, 1, 1, 1)
     Prior weights of ``errors`` (normalised).
 face_atom : float in [0, 0.49], default 0.2
     Mass on each face of a coordinate under the "faces" model.
-model_prior : (interior, faces, vertex), default (0.4, 0.2, 0.4)
+model_prior : (interior, faces, vertex[, central]), default (0.2, 0.1, 0.3, 0.4)
+    Prior weights of the placement models; three weights leave the central model out.
+central_window : float in (0, 0.5), default 0.15
+    Half-width of the central model's window around 0.5.
+central_mass : float in (2 · central_window, 1), default 0.85
+    Share of the central model's density inside its window.
 probe_threshold : float in (0, 1], default 0.3
     Probe when the estimated probability of converging reaches this.
 min_step : float > 0, default 0.5
@@ -66,6 +86,14 @@ prior_width : float in (0, 0.5], (dim,) such floats, or None, default None
     are ties (Bad/None then carry no direction).
 prior_mass : float in (0, 1), default 0.8
     See ``prior_width``.
+corner_threshold : float in (0, 1] or None, default 0.3
+    Search the corners while the vertex model's weight is at least this (None: never).
+corner_exit : float in [0, 1], default 0.25
+    Once searching, stop when the weight falls below ``corner_exit · corner_threshold``
+    (a few noisy answers must not toggle the search).
+
+The defaults were tuned on pilot episodes (runs 10000+ of ``bench table61``), never on the
+reported runs 0-99.
 """
 
 from __future__ import annotations
@@ -80,6 +108,8 @@ from babbler.learners.bisection.belief import Belief, corrected_belief, correcte
 from babbler.learners.bisection.cuts import reachable_cuts, variance_reduction
 from babbler.learners.bisection.history import History
 from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses, Marginals
+from babbler.learners.bisection.vertices import MAX_DIM as CORNER_MAX_DIM
+from babbler.learners.bisection.vertices import best_corner_query, corner_belief, corners
 
 # Candidate cuts: these quantiles of each coordinate's posterior (then moved to where one move can cut).
 _LEVELS = np.array([0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8])
@@ -88,6 +118,9 @@ _CONVERGENCE_FACTOR = 20.0
 _FEASIBLE_TOLERANCE = 1e-9
 # With a repair: shorter moves toward the same cuts, tried when the full move is infeasible.
 _SHRINKS = (0.5, 0.25)
+# After the corner search has ended once, the vertex model needs this weight to restart it (noisy weight
+# estimates hovering near corner_threshold would otherwise toggle it, each time far from the estimate).
+_REENTRY = 0.5
 
 
 def _check(name: str, value: float, low: float, high: float, low_open: bool = False) -> float:
@@ -99,26 +132,31 @@ def _check(name: str, value: float, low: float, high: float, low_open: bool = Fa
 
 
 class DefaultLearner(Learner):
-    """Noisy probabilistic bisection by one-coordinate moves, with replay-calibrated probes (module docstring)."""
+    """Noisy probabilistic bisection by one-coordinate moves, with replay-calibrated probes and corner
+    search (module docstring)."""
 
     name = "default"
 
     def __init__(self, dim: int, start: np.ndarray, seed: int, repair: Repair | None = None, *,
                  errors: tuple[float, ...] = (0.01, 0.05, 0.1, 0.17, 0.25, 0.33, 0.45),
                  error_prior: tuple[float, ...] = (4, 3, 2, 1.5, 1, 1, 1),
-                 face_atom: float = 0.2, model_prior: tuple[float, float, float] = (0.4, 0.2, 0.4),
+                 face_atom: float = 0.2, model_prior: tuple[float, ...] = (0.2, 0.1, 0.3, 0.4),
+                 central_window: float = 0.15, central_mass: float = 0.85,
                  probe_threshold: float = 0.3, min_step: float = 0.5, step_gain: float = 3.0,
                  draws_per_error: int = 20, refresh_every: int = 5, gate: float = 0.5,
                  max_history: int = 600, prior_width: float | tuple[float, ...] | None = None,
-                 prior_mass: float = 0.8) -> None:
+                 prior_mass: float = 0.8, corner_threshold: float | None = 0.3, corner_exit: float = 0.25) -> None:
         super().__init__(dim, start, seed, repair)
         self.errors = tuple(_check("each error rate", e, 0.0, 0.6, low_open=True) for e in errors)
         self.error_prior = tuple(_check("each error_prior weight", w, 0.0, math.inf, low_open=True)
                                  for w in error_prior)
         self.face_atom = _check("face_atom", face_atom, 0.0, 0.49)
         self.model_prior = tuple(_check("each model_prior weight", w, 0.0, 1.0) for w in model_prior)
-        if len(self.model_prior) != 3 or not math.isclose(sum(self.model_prior), 1.0):
-            raise ValueError(f"model_prior must be 3 weights (interior, faces, vertex) summing to 1, got {model_prior}")
+        if len(self.model_prior) not in (3, 4) or not math.isclose(sum(self.model_prior), 1.0):
+            raise ValueError("model_prior must be 3 or 4 weights (interior, faces, vertex[, central]) summing to 1, "
+                             f"got {model_prior}")
+        self.central_window = _check("central_window", central_window, 0.0, 0.5, low_open=True)
+        self.central_mass = _check("central_mass", central_mass, 2.0 * self.central_window, 1.0, low_open=True)
         self.probe_threshold = _check("probe_threshold", probe_threshold, 0.0, 1.0, low_open=True)
         self.min_step = _check("min_step", min_step, 0.0, 10.0, low_open=True)
         self.step_gain = _check("step_gain", step_gain, 0.0, 100.0)
@@ -130,9 +168,13 @@ class DefaultLearner(Learner):
             _check("each prior_width", w, 0.0, 0.5, low_open=True)
             for w in np.broadcast_to(np.asarray(prior_width, dtype=np.float64), (self.dim,)))
         self.prior_mass = _check("prior_mass", prior_mass, 0.0, 1.0, low_open=True)
+        self.corner_threshold = None if corner_threshold is None else _check(
+            "corner_threshold", corner_threshold, 0.0, 1.0, low_open=True)
+        self.corner_exit = _check("corner_exit", corner_exit, 0.0, 1.0)
         if self.prior_mass >= 1.0:
             raise ValueError(f"prior_mass must lie in (0, 1), got {prior_mass!r}")
-        hypotheses = Hypotheses.standard(self.errors, self.error_prior, self.face_atom, self.model_prior)
+        hypotheses = Hypotheses.standard(self.errors, self.error_prior, self.face_atom, self.model_prior,
+                                         self.central_window, self.central_mass)
         self.posterior = FactorisedPosterior(self.dim, hypotheses)
         if self.prior_width is not None:
             for j in range(self.dim):
@@ -141,20 +183,29 @@ class DefaultLearner(Learner):
         self.history = History(self.start, limit=self.max_history)
         self.rng = np.random.default_rng(self.seed)
         self.point = self.start.copy()
-        self.log_correction = np.zeros((3, len(self.errors)))
+        self.log_correction = np.zeros((len(self.model_prior), len(self.errors)))
         self.cuts_since_probe = 0
         self.since_refresh = 0
         self.stale = False
         self.probing = False      # the pending proposal is a probe (not a cut)
         self.blocked = False      # the last cut query was changed by the repair
+        # Corner search (see _corner_query) runs without a repair only: corners rarely satisfy one.
+        searchable = self.corner_threshold is not None and self.repair is None and self.dim <= CORNER_MAX_DIM \
+            and len(self.model_prior) > 2 and self.model_prior[2] > 0
+        self.corners = corners(self.dim) if searchable else None
+        self.cornering = False    # corner search is on (see _corner_query)
+        self.returning = False    # the search just ended: return to the estimate first
+        self.corner_exits = 0
 
     def options(self) -> dict[str, Any]:
         return {"errors": list(self.errors), "error_prior": list(self.error_prior), "face_atom": self.face_atom,
-                "model_prior": list(self.model_prior), "probe_threshold": self.probe_threshold,
+                "model_prior": list(self.model_prior), "central_window": self.central_window,
+                "central_mass": self.central_mass, "probe_threshold": self.probe_threshold,
                 "min_step": self.min_step, "step_gain": self.step_gain, "draws_per_error": self.draws_per_error,
                 "refresh_every": self.refresh_every, "gate": self.gate, "max_history": self.max_history,
                 "prior_width": None if self.prior_width is None else list(self.prior_width),
-                "prior_mass": self.prior_mass}
+                "prior_mass": self.prior_mass, "corner_threshold": self.corner_threshold,
+                "corner_exit": self.corner_exit}
 
     # --- beliefs -----------------------------------------------------------------------------
 
@@ -247,10 +298,44 @@ class DefaultLearner(Learner):
                 return q
         return move(order[0])
 
+    def _corner_query(self, weights: np.ndarray) -> np.ndarray | None:
+        """When the vertex model holds at least ``corner_threshold`` of the weight: the corner whose answer
+        tells most about which corner the target is (:mod:`~babbler.learners.bisection.vertices`), from
+        the exact replay of the episode for every corner; else None."""
+        if self.corners is None or self.history.size > self.max_history:
+            return None
+        # Hysteresis: a few noisy answers must not toggle the search on and off.
+        vertex = float(weights[2].sum())
+        was_cornering = self.cornering
+        if self.cornering:
+            level = self.corner_exit * self.corner_threshold
+        else:   # once it has left the corners, the vertex model must be likelier to call it back
+            level = self.corner_threshold if self.corner_exits == 0 else max(self.corner_threshold, _REENTRY)
+        self.cornering = vertex >= level
+        if not self.cornering:
+            if was_cornering:
+                self.returning = True
+                self.corner_exits += 1
+            return None
+        errors = self.posterior.hypotheses.errors
+        corner = corner_belief(self.corners, errors, self.posterior.hypotheses.error_prior,
+                               self.history.utterances, self.history.spoken)
+        query, _ = best_corner_query(self.corners, corner, errors)
+        return query
+
     def _propose(self) -> np.ndarray:
         due = self.stale or self.since_refresh >= self.refresh_every
         belief = self._refresh() if due and self.history.size <= self.max_history else None
         weights, marginals, _, var, estimate = self._summary()
+        corner = self._corner_query(weights)
+        if corner is not None:
+            self.probing = True
+            return corner
+        if self.returning:
+            # Back from the corners: cuts from a corner reach only half of each coordinate's range.
+            self.returning = False
+            self.probing = True
+            return estimate
         if self.cuts_since_probe >= 1 and \
                 self._convergence_bound(marginals, estimate) >= self.gate * self.probe_threshold:
             if belief is None:
@@ -289,7 +374,8 @@ class DefaultLearner(Learner):
                 "rng": self.rng.bit_generator.state, "point": self.point.copy(),
                 "log_correction": self.log_correction.copy(), "cuts_since_probe": self.cuts_since_probe,
                 "since_refresh": self.since_refresh, "stale": self.stale, "probing": self.probing,
-                "blocked": self.blocked}
+                "blocked": self.blocked, "cornering": self.cornering, "returning": self.returning,
+                "corner_exits": self.corner_exits}
 
     def _load_state(self, state: dict[str, Any]) -> None:
         self.posterior.load_state_dict(state["posterior"])
@@ -305,3 +391,7 @@ class DefaultLearner(Learner):
         self.stale = bool(state["stale"])
         self.probing = bool(state["probing"])
         self.blocked = bool(state["blocked"])
+        # absent from states saved before corner search
+        self.cornering = bool(state.get("cornering", False))
+        self.returning = bool(state.get("returning", False))
+        self.corner_exits = int(state.get("corner_exits", 0))

@@ -350,13 +350,16 @@ def test_channel_is_the_teachers():
 
 def test_babbling_prior_puts_its_mass_around_the_start():
     start = np.array([0.3, 0.0, 0.9])
-    learner = DefaultLearner(3, start, seed=0, prior_width=(0.1, 0.2, 0.05), prior_mass=0.8)
+    learner = DefaultLearner(3, start, seed=0, prior_width=(0.1, 0.2, 0.05), prior_mass=0.8,
+                             model_prior=(0.4, 0.2, 0.4))  # a robot's placement models
     marginals = learner.posterior.marginals()
     lo, hi = np.array([0.2, 0.0, 0.85]), np.array([0.4, 0.2, 0.95])
     inside = marginals.interval_mass(lo, hi)
     # Under the interior model exactly 0.8 of the density lies in the window; the face atoms of the
     # other models share their end segment's factor (coordinate 1 starts on its face: it gains).
-    interior = learner.posterior.marginals(np.array([[1.0] + [0.0] * 6, [0.0] * 7, [0.0] * 7]))
+    only_interior = np.zeros((len(learner.model_prior), len(learner.errors)))
+    only_interior[0, 0] = 1.0
+    interior = learner.posterior.marginals(only_interior)
     np.testing.assert_allclose(interior.interval_mass(lo, hi), 0.8, atol=1e-12)
     assert inside[1] > 0.8 and np.all(inside > 0.5)
     for j in range(3):

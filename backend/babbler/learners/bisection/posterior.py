@@ -12,7 +12,10 @@ search with noisy responses", SIAM J. Control Optim. 51).
 
 **Hypotheses.** A hypothesis is a pair (placement model ``M``, label error rate ``e``).
 ``M`` gives every coordinate the prior "mass ``atom0`` exactly at 0, ``atom1`` exactly at
-1, ``density`` spread uniformly inside" (interior, faces, vertex); ``e`` is the
+1, ``density`` spread inside" (interior, faces, vertex, central), the interior part
+uniform except that a model may put ``window_mass`` of it on the central window
+``[0.5 - window, 0.5 + window]`` (every row has breakpoints there, so each segment lies
+wholly inside or outside the window and stays uniform under every model); ``e`` is the
 probability that a spoken label is wrong (ST-1: wrong labels split evenly). Given a
 hypothesis the coordinates are independent; hypotheses are weighted by their evidence
 (Bayesian model averaging), so neither the placement nor ``e`` has to be known.
@@ -44,6 +47,9 @@ class Hypotheses:
     error_prior : (n_e,) prior weights, sum 1
     atom0, atom1, density : (n_M,) per-model prior masses; ``atom0 + atom1 + density == 1``
     model_prior : (n_M,) prior weights, sum 1
+    window : float in [0, 0.5), half-width of the central window (0: no window)
+    window_mass : (n_M,) share of each model's interior density inside the window, or None
+        (uniform: ``2 * window`` for every model)
     """
 
     errors: np.ndarray
@@ -52,6 +58,8 @@ class Hypotheses:
     atom1: np.ndarray
     density: np.ndarray
     model_prior: np.ndarray
+    window: float = 0.0
+    window_mass: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         if self.errors.ndim != 1 or len(self.errors) == 0 or np.any(self.errors <= 0) or np.any(self.errors >= 2 / 3):
@@ -63,21 +71,50 @@ class Hypotheses:
         masses = np.stack([self.atom0, self.atom1, self.density])
         if np.any(masses < 0) or not np.allclose(masses.sum(axis=0), 1.0):
             raise ValueError("each model's atom0, atom1 and density must be >= 0 and sum to 1")
+        if not 0.0 <= self.window < 0.5:
+            raise ValueError(f"window must lie in [0, 0.5), got {self.window!r}")
+        if self.window_mass is not None and (self.window == 0.0 or self.window_mass.shape != self.density.shape
+                                             or np.any(self.window_mass <= 0) or np.any(self.window_mass >= 1)):
+            raise ValueError("window_mass needs a window and one share in (0, 1) per model")
+
+    def segment_factor(self, edges: np.ndarray) -> np.ndarray | None:
+        """(n_M, dim, S) each model's interior density on each segment of ``edges`` (dim, S + 1), relative
+        to uniform (1 everywhere outside a window model); None when no model has a window."""
+        if self.window_mass is None:
+            return None
+        middle = 0.5 * (edges[:, :-1] + edges[:, 1:])
+        inside = np.abs(middle - 0.5) < self.window
+        share = 2.0 * self.window
+        in_factor = self.window_mass / share
+        out_factor = (1.0 - self.window_mass) / (1.0 - share)
+        return np.where(inside[None], in_factor[:, None, None], out_factor[:, None, None])
 
     @classmethod
     def standard(cls, errors: tuple[float, ...], error_prior: tuple[float, ...], face_atom: float,
-                 model_prior: tuple[float, float, float]) -> Hypotheses:
-        """Models (interior, faces with ``face_atom`` on each face, vertex); ``error_prior`` over ``errors``."""
+                 model_prior: tuple[float, ...], central_window: float = 0.15,
+                 central_mass: float = 0.8) -> Hypotheses:
+        """Models (interior, faces with ``face_atom`` on each face, vertex[, central]); ``error_prior`` over
+        ``errors``. A fourth ``model_prior`` weight adds the central model: ``central_mass`` of the
+        density within ``central_window`` of the box's middle."""
         if not 0.0 <= face_atom < 0.5:
             raise ValueError(f"face_atom must lie in [0, 0.5), got {face_atom!r}")
         errors_array = np.asarray(errors, dtype=np.float64)
         prior = np.asarray(error_prior, dtype=np.float64)
         if prior.shape != errors_array.shape:
             raise ValueError(f"error_prior needs one weight per error rate ({len(errors_array)}), got {len(prior)}")
-        return cls(errors=errors_array, error_prior=prior / prior.sum(),
-                   atom0=np.array([0.0, face_atom, 0.5]), atom1=np.array([0.0, face_atom, 0.5]),
-                   density=np.array([1.0, 1.0 - 2.0 * face_atom, 0.0]),
-                   model_prior=np.asarray(model_prior, dtype=np.float64))
+        models = np.asarray(model_prior, dtype=np.float64)
+        atom = [0.0, face_atom, 0.5, 0.0][:len(models)]
+        density = [1.0, 1.0 - 2.0 * face_atom, 0.0, 1.0][:len(models)]
+        window, window_mass = 0.0, None
+        if len(models) == 4:
+            if not 0.0 < central_window < 0.5 or not 2.0 * central_window < central_mass < 1.0:
+                raise ValueError("the central model needs a window in (0, 0.5) holding more than its width's "
+                                 f"share and less than all of the density, got {central_window!r}, {central_mass!r}")
+            window = float(central_window)
+            window_mass = np.array([2.0 * window, 2.0 * window, 2.0 * window, central_mass])
+        return cls(errors=errors_array, error_prior=prior / prior.sum(), atom0=np.array(atom),
+                   atom1=np.array(atom), density=np.array(density), model_prior=models, window=window,
+                   window_mass=window_mass)
 
 
 @dataclass(frozen=True)
@@ -152,6 +189,10 @@ class FactorisedPosterior:
         self.offset = np.zeros((dim, n_e))
         self.count = np.ones(dim, dtype=np.int64)
         self.log_evidence = np.zeros((dim, len(hypotheses.model_prior), n_e))
+        if hypotheses.window > 0.0:
+            for j in range(dim):
+                self._split_at(j, 0.5 - hypotheses.window)
+                self._split_at(j, 0.5 + hypotheses.window)
         self._refresh_evidence(np.arange(dim))
 
     # --- updates -----------------------------------------------------------------------------
@@ -233,7 +274,12 @@ class FactorisedPosterior:
             n = int(self.count[j])
             widths = np.diff(self.edges[j, :n + 1])
             mass = (np.exp(self.loglik[j, :, :n]) * widths).max(axis=0)
-            i = int(np.argmin(mass[1:-2] + mass[2:-1])) + 1          # never merge into the face segments
+            pair = mass[1:-2] + mass[2:-1]
+            window = self.hypotheses.window
+            if window > 0.0:  # nor across the central window's edges (each segment stays in or out of it)
+                shared = self.edges[j, 2:n - 1]
+                pair = np.where(np.abs(np.abs(shared - 0.5) - window) <= _MIN_GAP, np.inf, pair)
+            i = int(np.argmin(pair)) + 1                              # never merge into the face segments
             w = widths[i:i + 2]
             merged = np.log((np.exp(self.loglik[j, :, i:i + 2]) * w).sum(axis=1) / w.sum() + 1e-300)
             self.loglik[j, :, i] = merged
@@ -247,11 +293,15 @@ class FactorisedPosterior:
         h = self.hypotheses
         lik = np.exp(self.loglik[rows])                                  # (r, n_e, S)
         widths = np.diff(self.edges[rows], axis=1)                        # (r, S)
-        inside = np.einsum("res,rs->re", lik, widths)
+        factor = h.segment_factor(self.edges[rows])
+        if factor is None:
+            inside = np.einsum("res,rs->re", lik, widths)[:, None, :]        # (r, 1, n_e)
+        else:
+            inside = np.einsum("res,mrs,rs->rme", lik, factor, widths)      # (r, n_M, n_e)
         at0 = lik[:, :, 0]
         at1 = lik[np.arange(len(rows)), :, self.count[rows] - 1]
         terms = (h.atom0[None, :, None] * at0[:, None, :] + h.atom1[None, :, None] * at1[:, None, :]
-                 + h.density[None, :, None] * inside[:, None, :])
+                 + h.density[None, :, None] * inside)
         with np.errstate(divide="ignore"):
             self.log_evidence[rows] = np.log(terms) + self.offset[rows][:, None, :]
 
@@ -279,8 +329,12 @@ class FactorisedPosterior:
         scale = self._component_scale(self.hypothesis_weights() if weights is None else weights)
         lik = np.exp(self.loglik)                                          # (dim, n_e, S)
         widths = np.diff(self.edges, axis=1)
-        density = np.einsum("dme,m->de", scale, h.density)
-        mass = np.einsum("de,des->ds", density, lik) * widths
+        factor = h.segment_factor(self.edges)
+        if factor is None:
+            density = np.einsum("dme,m->de", scale, h.density)
+            mass = np.einsum("de,des->ds", density, lik) * widths
+        else:
+            mass = np.einsum("dme,m,mds,des->ds", scale, h.density, factor, lik, optimize=True) * widths
         rows = np.arange(self.dim)
         atom0 = np.einsum("dme,m,de->d", scale, h.atom0, lik[:, :, 0])
         atom1 = np.einsum("dme,m,de->d", scale, h.atom1, lik[rows, :, self.count - 1])
@@ -297,9 +351,13 @@ class FactorisedPosterior:
         widths = np.diff(self.edges, axis=1)
         rows = np.arange(self.dim)
         # per coordinate and hypothesis: masses of [atom0, segments..., atom1], as a cdf in [0, 1]
+        factor = h.segment_factor(self.edges)
+        interior = (lik * widths[:, None, :])[:, None]                      # (dim, 1, n_e, S)
+        if factor is not None:
+            interior = interior * np.transpose(factor[used], (1, 0, 2))[:, :, None, :]
         masses = np.concatenate([
             h.atom0[used][None, :, None, None] * lik[:, None, :, :1],
-            h.density[used][None, :, None, None] * (lik * widths[:, None, :])[:, None],
+            h.density[used][None, :, None, None] * interior,
             h.atom1[used][None, :, None, None] * lik[rows, :, self.count - 1][:, None, :, None]], axis=3)
         cdf = np.cumsum(masses, axis=3)
         width = cdf.shape[3]
