@@ -249,6 +249,10 @@ class Api:
     def history(self, robot_id: int) -> list[dict]:
         return self.request.get(f"/api/robots/{robot_id}/history").json()["data"]
 
+    def gallery(self, robot_id: int) -> list[dict]:
+        """Per context: what its learner would say now (its best action), with HL values and formants."""
+        return self.request.get(f"/api/robots/{robot_id}/gallery").json()["contexts"]
+
 
 @pytest.fixture
 def api(page: Page) -> Api:

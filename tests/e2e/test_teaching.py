@@ -14,10 +14,13 @@ import statistics
 import threading
 import time
 
+import numpy as np
 import pytest
 from pagewait import wait_js
 from playwright.sync_api import Page, expect
 from websockets.sync.client import connect
+
+from babbler.body import Body
 
 PROBE = "window.babblerProbe.teaching"
 
@@ -283,7 +286,19 @@ def test_synthetic_teacher_demo(page: Page, watch, shot, api) -> None:
     print(" ".join(f"{s['context_id']}:{s['distance']:.2f}" for s in states if s["distance"] is not None))
     assert probe(page, "protocolErrors") == [] and probe(page, "serverErrors") == []
     watch.assert_clean()
-    assert tail < head, f"under the stage-2 teacher the distance to /a/ fell ({head:.3f} → {tail:.3f})"
+    # What the robot learned: its /a/ context's best action (the learner's estimate), against the
+    # teacher's distance of the rest posture it started from. The utterances' own distances are no
+    # measure of it: a bisection learner's cut moves cross the target, half of them away from it
+    # (this run's curve is printed above).
+    body = Body("child")
+    target, rest = body.target_action("a"), body.rest_action
+    contexts = {s["context_id"] for s in states if s["distance"] is not None and s["target"] == "a"}
+    learned = [c for c in api.gallery(robot["id"]) if c["context_id"] in contexts]
+    assert learned, "the /a/ context is in the gallery"
+    best = min(float(np.linalg.norm(np.asarray(c["action"]) - target)) for c in learned)
+    start_distance = float(np.linalg.norm(rest - target))
+    print(f"best estimate of /a/ at {best:.3f} from the target (rest posture: {start_distance:.3f})")
+    assert best < start_distance / 2, f"the robot's /a/ came closer ({start_distance:.3f} → {best:.3f})"
 
 
 def test_keyboard_alone_and_the_latency_from_a_reward_to_the_next_utterance(page: Page, watch, shot) -> None:

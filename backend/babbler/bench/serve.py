@@ -34,8 +34,15 @@ The JSON it prints (the first ``--warmup`` seconds are left out of the timings):
   ``memory_flat``: whether that slope is at most :data:`FLAT_MB_PER_MIN` (1 MiB a minute: a
   server creeping that fast would take a whole school day to grow by a third of its size; the
   creep this bench found and removed was 3-4 MiB a minute). "Flat after warm-up" means
-  ``memory_flat``; measure it over a few minutes (``--seconds 300``): a 60 s run has less than a
-  minute of samples after the warm-up, and single steps of the allocator weigh much in it;
+  ``memory_flat``, measured over twenty minutes (``--seconds 1200``). With thirty robots the
+  warm-up itself takes about a quarter of an hour: each context's learner keeps its episode
+  (at most ``max_history`` = 600 utterances) and a step-function posterior (at most 256
+  segments a coordinate), which fill with answers, and the allocator's high-water mark
+  follows. Measured (December 2026, 2 cores): RSS 194 MiB after 1 min, 208 after 8, a peak of
+  214 at 16, 211 at 20 — a slope of 0.78 MiB/min from minute 1 and none over the last seven.
+  Of Python's allocations traced (``tracemalloc``) from minute 1 and still alive two minutes
+  later, 16 of 18 MiB were the microphone and resampler buffers (bounded per robot). A 60 s
+  run has less than a minute of samples after the memory warm-up: it still reports the slope;
 - ``server_cpu_percent``: the server process's CPU time (user + system, /proc/PID/stat) over
   the measured part, per wall second (100 = one core); ``loadavg_1m``: the machine's load
   when the run started (other work on the machine slows every tick).
