@@ -72,25 +72,29 @@ def thesis_mean(dim: int, error: float, placement: str) -> float | None:
     return THESIS_TABLE_61.get((dim, round(float(error), 6), placement))
 
 
-def _run_task(task: tuple[Cell, tuple[int, ...], int]) -> tuple[Cell, list[tuple[int, int | None]]]:
-    cell, runs, cap = task
-    return cell, [(run, run_episode(cell.learner, cell.dim, cell.error, cell.placement, run, cap).steps)
+Task = tuple[Cell, tuple[int, ...], int, dict[str, Any]]
+
+
+def _run_task(task: Task) -> tuple[Cell, list[tuple[int, int | None]]]:
+    cell, runs, cap, options = task
+    return cell, [(run, run_episode(cell.learner, cell.dim, cell.error, cell.placement, run, cap, **options).steps)
                   for run in runs]
 
 
-def _tasks(cells: Iterable[Cell], runs: Sequence[int], cap: int) -> list[tuple[Cell, tuple[int, ...], int]]:
+def _tasks(cells: Iterable[Cell], runs: Sequence[int], cap: int, options: dict[str, Any]) -> list[Task]:
     # Expensive cells first (high dim, noisy), so the last tasks to finish are short ones.
     ordered = sorted(cells, key=lambda c: (-c.dim, -c.error))
-    return [(cell, tuple(runs[i:i + RUNS_PER_TASK]), cap)
+    return [(cell, tuple(runs[i:i + RUNS_PER_TASK]), cap, options)
             for cell in ordered for i in range(0, len(runs), RUNS_PER_TASK)]
 
 
 def run_grid(cells: Sequence[Cell], runs: Sequence[int], cap: int = DEFAULT_CAP, jobs: int = 1,
-             progress: bool = True) -> dict[Cell, list[int | None]]:
-    """Episode step counts per cell, in run order; ``jobs`` worker processes (1 = in-process)."""
+             progress: bool = True, options: dict[str, Any] | None = None) -> dict[Cell, list[int | None]]:
+    """Episode step counts per cell, in run order; ``jobs`` worker processes (1 = in-process);
+    ``options``: keyword options for every learner (e.g. an ablation of the default learner)."""
     from tqdm import tqdm
 
-    tasks = _tasks(cells, runs, cap)
+    tasks = _tasks(cells, runs, cap, dict(options or {}))
     results: dict[Cell, dict[int, int | None]] = {cell: {} for cell in cells}
     with tqdm(total=len(cells) * len(runs), desc="table61", unit="ep", file=sys.stderr, disable=not progress) as bar:
         def collect(done: tuple[Cell, list[tuple[int, int | None]]]) -> None:
@@ -155,16 +159,30 @@ def _parse_list(text: str, kind: type, what: str) -> list:
     return values
 
 
-def _check_learner(name: str) -> None:
-    """Raise UsageError unless ``name`` is registered and its module imports."""
+def _parse_option(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` with VALUE in JSON (``corner_threshold=null``, ``model_prior=[0.4,0.2,0.4]``)."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip().isidentifier():
+        raise argparse.ArgumentTypeError(f"--option must be KEY=VALUE, got {text!r}")
+    try:
+        return key.strip(), json.loads(value)
+    except json.JSONDecodeError:
+        raise argparse.ArgumentTypeError(f"--option {key}: the value must be JSON (a number, list, "
+                                         f"true/false or null), got {value!r}") from None
+
+
+def _check_learner(name: str, options: dict[str, Any] | None = None) -> None:
+    """Raise UsageError unless ``name`` is registered, its module imports and it takes ``options``."""
     from babbler.cli import UsageError
 
     if name not in learners.names():
         raise UsageError(f"unknown learner {name!r}; choose one of {', '.join(learners.names())}")
     try:
-        learners.create(name, dim=2, start=np.full(2, 0.5), seed=0)
+        learners.create(name, dim=2, start=np.full(2, 0.5), seed=0, **(options or {}))
     except ImportError as error:
         raise UsageError(f"learner {name!r} is registered but cannot be loaded yet ({error})") from None
+    except (TypeError, ValueError) as error:
+        raise UsageError(f"learner {name!r} refuses the options {options}: {error}") from None
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -183,6 +201,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--jobs", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="first run index; runs are seed..seed+runs-1 (default 0)")
     parser.add_argument("--cap", type=int, default=DEFAULT_CAP, help=f"utterance cap per episode (default {DEFAULT_CAP})")
+    parser.add_argument("--option", type=_parse_option, action="append", dest="options", metavar="KEY=VALUE",
+                        help="a learner option, VALUE in JSON (repeatable; e.g. an ablation: "
+                             "--option corner_threshold=null)")
     parser.add_argument("--json", type=Path, default=None, metavar="OUT", help="write the cells and config here")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     parser.set_defaults(func=run)
@@ -199,14 +220,15 @@ def run(args: argparse.Namespace) -> int:
     unknown = [p for p in args.placements if p not in PLACEMENT_CODES]
     if unknown:
         raise UsageError(f"unknown placement(s) {', '.join(unknown)}; choose from {', '.join(PLACEMENT_CODES)}")
+    options = dict(args.options or [])
     for name in names:
-        _check_learner(name)
+        _check_learner(name, options)
 
     cells = [Cell(name, dim, float(error), placement) for name in names for dim in args.dims
              for error in args.errors for placement in args.placements]
     runs = list(range(args.seed, args.seed + args.runs))
     began = time.perf_counter()
-    steps = run_grid(cells, runs, args.cap, args.jobs, progress=not args.no_progress)
+    steps = run_grid(cells, runs, args.cap, args.jobs, progress=not args.no_progress, options=options)
     seconds = time.perf_counter() - began
     rows = cell_rows(cells, steps)
     print(format_table(rows))
@@ -214,7 +236,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json is not None:
         config = {"learners": names, "runs": args.runs, "dims": args.dims, "errors": args.errors,
                   "placements": args.placements, "seed": args.seed, "cap": args.cap, "protocol": "ST-1",
-                  "seconds": round(seconds, 1), "jobs": args.jobs}
+                  "seconds": round(seconds, 1), "jobs": args.jobs, "options": options}
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"config": config, "cells": rows}, indent=1) + "\n")
     return 0

@@ -98,3 +98,30 @@ def test_registered_but_missing_learner_is_a_clear_error(monkeypatch, capsys):
 @pytest.mark.parametrize("args", [["--runs", "0"], ["--placements", "corner"], ["--errors", "2"]])
 def test_bad_arguments(args, capsys):
     assert main(["bench", "table61", "--no-progress", *args]) == 2
+
+
+def test_learner_options_reach_every_episode_and_the_json(tmp_path):
+    """An ablation: the default learner without its corner search changes the boundary cells only
+    through that option, and the config records it."""
+    path = tmp_path / "ablation.json"
+    assert main(["bench", "table61", "--runs", "4", "--dims", "5", "--errors", "0.25", "--placements", "boundary",
+                 "--option", "corner_threshold=null", "--option", "model_prior=[0.4, 0.2, 0.4]",
+                 "--no-progress", "--json", str(path)]) == 0
+    ablation = json.loads(path.read_text())
+    assert ablation["config"]["options"] == {"corner_threshold": None, "model_prior": [0.4, 0.2, 0.4]}
+    expected = [table61.run_episode("default", 5, 0.25, "boundary", run, corner_threshold=None,
+                                    model_prior=[0.4, 0.2, 0.4]).steps for run in range(4)]
+    assert ablation["cells"][0]["mean"] == pytest.approx(sum(expected) / 4)
+
+
+@pytest.mark.parametrize("option", ["nosuch=1", "corner_threshold=2"])
+def test_options_the_learner_refuses_are_clear_errors(option, capsys):
+    assert main(["bench", "table61", "--runs", "1", "--no-progress", "--option", option]) == 2
+    assert "refuses the options" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option, message", [("corner_threshold", "KEY=VALUE"), ("corner_threshold=off", "must be JSON")])
+def test_malformed_options_are_usage_errors(option, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", "table61", "--runs", "1", "--no-progress", "--option", option])
+    assert exit_info.value.code == 2 and message in capsys.readouterr().err
