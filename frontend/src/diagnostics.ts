@@ -52,6 +52,7 @@ export interface StateProbe {
   utterance_id: number | null;
   target: string | null;
   distance: number | null;
+  estimate_distance: number | null;
   contexts: number;
   reward_balance: number;
   at: number;

@@ -274,6 +274,8 @@ def test_synthetic_teacher_demo(page: Page, watch, shot, api) -> None:
     pca = sum(trace_points(page, "plot-pca")[:-1])
     assert pca >= 2, "the PCA trajectory has the robot's actions"
     assert page.evaluate("document.getElementById('plot-pca').data.some(t => t.uid.startsWith('target-'))")
+    # Beside the utterances' zigzag, the learner's estimate: the line a classroom watches close in.
+    assert page.evaluate("document.getElementById('plot-convergence').data.some(t => t.uid === 'est-a')")
     shot("synthetic-demo")
 
     states = [s for s in probe(page, "states") if s["tick"] > first_tick]
@@ -284,6 +286,8 @@ def test_synthetic_teacher_demo(page: Page, watch, shot, api) -> None:
           f"distance {distances[0]:.3f} → {distances[-1]:.3f} (mean of first third {head:.3f}, last third {tail:.3f}), "
           f"contexts {sorted({s['context_id'] for s in states if s['distance'] is not None})}")
     print(" ".join(f"{s['context_id']}:{s['distance']:.2f}" for s in states if s["distance"] is not None))
+    print("estimates", " ".join(f"{s['estimate_distance']:.2f}" for s in states
+                                if s["distance"] is not None and s["estimate_distance"] is not None))
     assert probe(page, "protocolErrors") == [] and probe(page, "serverErrors") == []
     watch.assert_clean()
     # What the robot learned: its /a/ context's best action (the learner's estimate), against the

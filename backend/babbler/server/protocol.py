@@ -166,7 +166,10 @@ class TickState(_Message):
     ``pca`` is the action's position in the robot's 2-D PCA of its actions so far (None
     until two distinct actions exist); ``target_pca`` the synthetic teacher's target in the
     same coordinates. ``distance`` is the distance to the target in the unit HL box, known
-    only under a synthetic teacher. ``formants`` are the utterance's F1–F3 (Hz, LPC).
+    only under a synthetic teacher; ``estimate_distance`` the same for the context's learner's
+    best action after this tick (what it would say if asked now: a bisection learner's cut
+    moves cross the target, so ``distance`` zigzags while this falls). ``formants`` are the
+    utterance's F1–F3 (Hz, LPC).
     """
 
     type: Literal["state"] = "state"
@@ -182,6 +185,7 @@ class TickState(_Message):
     target_pca: list[float] | None = None
     target: Vowel | None = None
     distance: float | None = None
+    estimate_distance: float | None = None
     formants: list[float | None] | None = None
     spectrum_db: list[float] | None = Field(None, description="log spectrum of the utterance, 0–5512 Hz in 128 bins")
     rewards: list[RewardRecord] = Field(default_factory=list, description="recent rewards, newest last")

@@ -19,6 +19,7 @@ function tick(n: number, more: Partial<TickState> = {}): TickState {
     target_pca: null,
     target: null,
     distance: null,
+    estimate_distance: null,
     formants: [700, 1100, 2400],
     spectrum_db: [-10, -20, -30, -40],
     rewards: [],
@@ -85,8 +86,20 @@ describe('figures', () => {
     s.push(tick(4, { target: 'a', distance: 0.3 }));
     const f = convergenceFigure(s);
     expect(traces(f).map((t) => [t.uid, t.name, t.y])).toEqual([
-      ['dist-a', '/a/', [0.3]],
-      ['dist-u', '/u/', [0.2]],
+      ['dist-a', '/a/ utterance', [0.3]],
+      ['dist-u', '/u/ utterance', [0.2]],
+    ]);
+  });
+
+  it("convergence: the learner's estimate beside each vowel's utterances, when the server sends it", () => {
+    const s = new TeachingSeries();
+    s.push(tick(1, { target: 'a', distance: 0.5, estimate_distance: 0.4 }));
+    s.push(tick(2, { target: 'a', distance: 0.6, estimate_distance: 0.3 }));
+    s.push(tick(3, { target: 'u', distance: 0.2 }));
+    expect(traces(convergenceFigure(s)).map((t) => [t.uid, t.name, t.x, t.y])).toEqual([
+      ['dist-a', '/a/ utterance', [1, 2], [0.5, 0.6]],
+      ['est-a', '/a/ estimate', [1, 2], [0.4, 0.3]],
+      ['dist-u', '/u/ utterance', [3], [0.2]],
     ]);
   });
 

@@ -138,23 +138,42 @@ export function pcaFigure(series: TeachingSeries): Figure {
 }
 
 // ------------------------------------------------------------------ convergence
-/** Distance per target vowel when a synthetic teacher gives them, else the reward balance. */
+/**
+ * Distance per target vowel when a synthetic teacher gives them (each utterance's, thin, and the
+ * learner's estimate's, thick: the utterances zigzag across the target while the estimate closes
+ * in), else the reward balance.
+ */
 export function convergenceFigure(series: TeachingSeries): Figure {
   const keys = [...series.distance.keys()].sort();
   if (keys.length > 0) {
+    const label = (k: string) => (k.startsWith('context') ? k : `/${k}/`);
     return {
-      data: keys.map(
-        (k) =>
-          ({
+      data: keys.flatMap((k) => {
+        const traces = [
+          {
             type: 'scatter',
             mode: 'lines',
             uid: `dist-${k}`,
-            name: k.startsWith('context') ? k : `/${k}/`,
+            name: `${label(k)} utterance`,
             x: [...series.distance.get(k)!.ticks],
             y: [...series.distance.get(k)!.values],
-            line: { color: vowelColor(k), width: 3 },
-          }) as Data,
-      ),
+            line: { color: vowelColor(k), width: 1.5 },
+          } as Data,
+        ];
+        const estimate = series.estimate.get(k);
+        if (estimate !== undefined) {
+          traces.push({
+            type: 'scatter',
+            mode: 'lines',
+            uid: `est-${k}`,
+            name: `${label(k)} estimate`,
+            x: [...estimate.ticks],
+            y: [...estimate.values],
+            line: { color: vowelColor(k), width: 4, dash: 'dot' },
+          } as Data);
+        }
+        return traces;
+      }),
       layout: layout('Distance to target', axis('tick'), axis('distance (unit HL box)', { rangemode: 'tozero' }), 'convergence-distance'),
     };
   }

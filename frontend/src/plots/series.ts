@@ -42,6 +42,8 @@ export class TeachingSeries {
   current: { contextId: number; x: number; y: number } | null = null;
   targets = new Map<number, { x: number; y: number; vowel: string | null }>();
   distance = new Map<string, Series2>();
+  /** Per key as `distance`: the learner's best action's distance after each judged tick. */
+  estimate = new Map<string, Series2>();
   balance: Series2 = { ticks: [], values: [] };
   last: Utterance | null = null;
   recentFormants: { f1: number; f2: number; tick: number }[] = [];
@@ -76,6 +78,7 @@ export class TeachingSeries {
     this.current = null;
     this.targets.clear();
     this.distance.clear();
+    this.estimate.clear();
     this.balance = { ticks: [], values: [] };
     this.last = null;
     this.recentFormants = [];
@@ -127,6 +130,14 @@ export class TeachingSeries {
         this.distance.set(key, d);
       }
       this.push2(d, s.tick, s.distance);
+      if (s.estimate_distance !== null) {
+        let e = this.estimate.get(key);
+        if (e === undefined) {
+          e = { ticks: [], values: [] };
+          this.estimate.set(key, e);
+        }
+        this.push2(e, s.tick, s.estimate_distance);
+      }
     }
   }
 

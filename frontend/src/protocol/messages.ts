@@ -231,6 +231,7 @@ export const MESSAGES = {
       target_pca: NUMBERS,
       target: { kind: 'enum', values: VOWELS, nullable: true, default: null },
       distance: { kind: 'number', nullable: true, default: null },
+      estimate_distance: { kind: 'number', nullable: true, default: null },
       formants: { kind: 'array', items: { kind: 'number', nullable: true }, nullable: true, default: null },
       spectrum_db: NUMBERS,
       rewards: { kind: 'array', items: { kind: 'ref', ref: 'RewardRecord' }, default: [] },

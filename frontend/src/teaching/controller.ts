@@ -292,6 +292,7 @@ export class TeachingController {
         utterance_id: s.utterance_id,
         target: s.target,
         distance: s.distance,
+        estimate_distance: s.estimate_distance,
         contexts: s.contexts,
         reward_balance: s.reward_balance,
         at: performance.now(),

@@ -154,11 +154,14 @@ def test_stage2_demo_gets_closer_to_the_vowel(client: TestClient, robot: int, co
         page.hello()
         page.send(type="teacher", mode="stage2", vowels=["a"])
         page.wait_type("status", teacher="stage2")
-        distances: list[float] = []
-        while len(distances) < 39:
-            distances.append(page.wait_state(lambda s: s["distance"] is not None)["distance"])
-        # The learner straddles the target before it homes in: compare thirds, not single answers.
-        assert np.mean(distances[-13:]) < np.mean(distances[:13]), distances
+        judged = [page.wait_state(lambda s: s["distance"] is not None) for _ in range(39)]
+        distances = [s["distance"] for s in judged]
+        estimates = [s["estimate_distance"] for s in judged]
+        # The utterances straddle the target (a bisection learner's cut moves cross it, half of them
+        # away); what the learner would say now, its estimate, is what must close in.
+        assert all(e is not None for e in estimates), estimates
+        print("utterances", np.round(distances, 2), "estimates", np.round(estimates, 2))
+        assert estimates[-1] < estimates[0] / 2, (distances, estimates)
 
 
 def test_microphone_at_48_khz_becomes_the_context(client: TestClient, robot: int, connect) -> None:

@@ -161,6 +161,7 @@ class _TickOutput:
     judgement: Judgement | None = None
     target: str | None = None
     target_action: np.ndarray | None = None
+    estimate_distance: float | None = None  # the context's learner's best action to the target (unit HL box)
     delivered: list[tuple[int, str, str]] = field(default_factory=list)  # (utterance id, label, status)
     contexts: int = 0
     recent: tuple[RewardRecord, ...] = ()
@@ -438,13 +439,19 @@ class LiveSession:
         spoke = result.action is not None
         teacher = teaching.teacher
         vowel = report.judgement.vowel if report.judgement is not None else teacher.awaiting
+        target_action = None if vowel is None else teacher.targets.get(vowel)
+        estimate = None
+        if report.judgement is not None and target_action is not None and result.context_id in self.brain.learners:
+            # What the learner would say now: its estimate, which falls steadily where its cut moves zigzag.
+            estimate = float(np.linalg.norm(self.brain.best_action(result.context_id) - target_action))
         return _TickOutput(
             now, result,
             audio=teaching.air if spoke else None,
             prompt=None if spoke else teaching.air,
             judgement=report.judgement,
             target=vowel,
-            target_action=None if vowel is None else teacher.targets.get(vowel),
+            target_action=target_action,
+            estimate_distance=estimate,
             delivered=[(d.utterance_id, d.label, d.status) for d in report.rewards],
             contexts=len(self.brain.learners),
         )
@@ -556,6 +563,7 @@ class LiveSession:
             target_pca=self.pca.project(out.target_action),
             target=out.target,
             distance=None if judgement is None else round(judgement.hl_distance, 6),
+            estimate_distance=None if out.estimate_distance is None else round(out.estimate_distance, 6),
             formants=formants,
             spectrum_db=spectrum,
             rewards=list(out.recent),
