@@ -191,7 +191,7 @@ class DefaultLearner(Learner):
         self.blocked = False      # the last cut query was changed by the repair
         # Corner search (see _corner_query) runs without a repair only: corners rarely satisfy one.
         searchable = self.corner_threshold is not None and self.repair is None and self.dim <= CORNER_MAX_DIM \
-            and len(self.model_prior) > 2 and self.model_prior[2] > 0
+            and self.model_prior[2] > 0
         self.corners = corners(self.dim) if searchable else None
         self.cornering = False    # corner search is on (see _corner_query)
         self.returning = False    # the search just ended: return to the estimate first

@@ -146,33 +146,23 @@ export function pcaFigure(series: TeachingSeries): Figure {
 export function convergenceFigure(series: TeachingSeries): Figure {
   const keys = [...series.distance.keys()].sort();
   if (keys.length > 0) {
-    const label = (k: string) => (k.startsWith('context') ? k : `/${k}/`);
+    const trace = (uid: string, k: string, what: string, s: { ticks: number[]; values: number[] }, line: object) =>
+      ({
+        type: 'scatter',
+        mode: 'lines',
+        uid,
+        name: `${k.startsWith('context') ? k : `/${k}/`} ${what}`,
+        x: [...s.ticks],
+        y: [...s.values],
+        line: { color: vowelColor(k), ...line },
+      }) as Data;
     return {
       data: keys.flatMap((k) => {
-        const traces = [
-          {
-            type: 'scatter',
-            mode: 'lines',
-            uid: `dist-${k}`,
-            name: `${label(k)} utterance`,
-            x: [...series.distance.get(k)!.ticks],
-            y: [...series.distance.get(k)!.values],
-            line: { color: vowelColor(k), width: 1.5 },
-          } as Data,
-        ];
         const estimate = series.estimate.get(k);
-        if (estimate !== undefined) {
-          traces.push({
-            type: 'scatter',
-            mode: 'lines',
-            uid: `est-${k}`,
-            name: `${label(k)} estimate`,
-            x: [...estimate.ticks],
-            y: [...estimate.values],
-            line: { color: vowelColor(k), width: 4, dash: 'dot' },
-          } as Data);
-        }
-        return traces;
+        return [
+          trace(`dist-${k}`, k, 'utterance', series.distance.get(k)!, { width: 1.5 }),
+          ...(estimate === undefined ? [] : [trace(`est-${k}`, k, 'estimate', estimate, { width: 4, dash: 'dot' })]),
+        ];
       }),
       layout: layout('Distance to target', axis('tick'), axis('distance (unit HL box)', { rangemode: 'tozero' }), 'convergence-distance'),
     };

@@ -70,6 +70,16 @@ export class TeachingSeries {
     }
   }
 
+  /** The series under `key` in `map`, made empty on first use. */
+  private static entry<K, V>(map: Map<K, V>, key: K, empty: () => V): V {
+    let value = map.get(key);
+    if (value === undefined) {
+      value = empty();
+      map.set(key, value);
+    }
+    return value;
+  }
+
   /** Forget everything (another robot, or a reconnection that restarted the session). */
   clear(): void {
     this.ticks = 0;
@@ -98,12 +108,7 @@ export class TeachingSeries {
     const cid = s.context_id;
     if (s.utterance_id !== null) {
       if (s.pca !== null && s.pca.length >= 2 && cid !== null) {
-        let xy = this.pca.get(cid);
-        if (xy === undefined) {
-          xy = { x: [], y: [] };
-          this.pca.set(cid, xy);
-        }
-        this.push2(xy, s.pca[0], s.pca[1]);
+        this.push2(TeachingSeries.entry(this.pca, cid, () => ({ x: [], y: [] })), s.pca[0], s.pca[1]);
         this.current = { contextId: cid, x: s.pca[0], y: s.pca[1] };
       }
       this.last = {
@@ -124,19 +129,10 @@ export class TeachingSeries {
     }
     if (s.distance !== null) {
       const key = s.target ?? (cid === null ? '?' : `context ${cid}`);
-      let d = this.distance.get(key);
-      if (d === undefined) {
-        d = { ticks: [], values: [] };
-        this.distance.set(key, d);
-      }
-      this.push2(d, s.tick, s.distance);
+      const empty = () => ({ ticks: [], values: [] });
+      this.push2(TeachingSeries.entry(this.distance, key, empty), s.tick, s.distance);
       if (s.estimate_distance !== null) {
-        let e = this.estimate.get(key);
-        if (e === undefined) {
-          e = { ticks: [], values: [] };
-          this.estimate.set(key, e);
-        }
-        this.push2(e, s.tick, s.estimate_distance);
+        this.push2(TeachingSeries.entry(this.estimate, key, empty), s.tick, s.estimate_distance);
       }
     }
   }
