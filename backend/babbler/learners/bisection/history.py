@@ -29,12 +29,16 @@ class History:
         if limit is not None and int(limit) < 1:
             raise ValueError(f"limit must be >= 1 or None, got {limit!r}")
         self.limit = None if limit is None else int(limit)
-        capacity = 64 if self.limit is None else min(64, self.limit + 1)
+        capacity = self._bounded(64)
         self._utterances = np.empty((capacity, len(start)))
         self._utterances[0] = start
         self._spoken = np.empty(capacity, dtype=np.int64)
         self._factorised = np.empty(capacity, dtype=bool)
         self.size = 0
+
+    def _bounded(self, capacity: int) -> int:
+        """``capacity`` rows, but never more than the start and ``limit`` utterances need."""
+        return capacity if self.limit is None else min(capacity, self.limit + 1)
 
     @property
     def stored(self) -> int:
@@ -50,9 +54,7 @@ class History:
             self.size += 1
             return
         if self.size + 2 > len(self._spoken):
-            capacity = 2 * len(self._spoken)
-            if self.limit is not None:
-                capacity = min(capacity, self.limit + 1)
+            capacity = self._bounded(2 * len(self._spoken))
             self._utterances = _grown(self._utterances, capacity)
             self._spoken = _grown(self._spoken, capacity)
             self._factorised = _grown(self._factorised, capacity)
@@ -97,9 +99,7 @@ class History:
         stored = len(spoken) if self.limit is None else min(len(spoken), self.limit)
         if size > stored:  # counted beyond what it stores (saved bounded): store no more than that
             self.limit = stored
-        capacity = max(64, 2 * (stored + 1))
-        if self.limit is not None:
-            capacity = min(capacity, self.limit + 1)
+        capacity = self._bounded(max(64, 2 * (stored + 1)))
         self._utterances = np.empty((capacity, utterances.shape[1]))
         self._utterances[:stored + 1] = utterances[:stored + 1]
         self._spoken = np.empty(capacity, dtype=np.int64)
