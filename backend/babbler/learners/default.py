@@ -94,6 +94,26 @@ corner_exit : float in [0, 1], default 0.25
 
 The defaults were tuned on pilot episodes (runs 10000+ of ``bench table61``), never on the
 reported runs 0-99.
+
+Known limits (measured; the next designs should start here):
+
+- **Non-separable metrics trap one-coordinate moves.** Under the listening teacher (child
+  voice, 600 answers, learner alone with the mouth), the estimate stops where one-control
+  moves do not improve the cepstral distance although a joint move does: for /e/ it ended at
+  0.19 of the start distance with ap and ps 0.29 and 0.40 from the target (ag 0.05); putting
+  ap, ps or both back made it worse (0.35, 0.23, 0.45), scans of ap and ps alone over the
+  box found nothing better than 0.19, while the straight line to the
+  target improves all along (0.16, 0.15, 0.13 at 1/4, 1/2, 3/4; the target: 0.02). The answers
+  there are consistent, not noise: a per-coordinate error rate (each control its own ``e``)
+  did not help (tried, not kept). Escaping needs moves along several controls at once.
+- **Model weights are noisy after multi-coordinate moves.** The replay correction is a
+  Monte-Carlo mean over 20 draws per error rate; once corner queries or probes dominate the
+  episode, the vertex model's weight swings (pilot run 10010, d = 5, 25 % error, a vertex
+  world: 0.77, 0.46, 0.59, 0.47, 0.30, 0.79, 0.21 over seven answers), which starts and
+  stops the corner search on noise. Its
+  exact value is cheap (all 2^d corners replayed), but the other models' values stay
+  sampled and biased low, so using it alone made random worlds enter futile corner
+  searches (d = 10, 0 %, random: 63 steps on pilots, against 54).
 """
 
 from __future__ import annotations
