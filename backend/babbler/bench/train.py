@@ -2,7 +2,10 @@
 
 Each cell (teacher × error rate × seed) is one ``babbler train`` run (a new robot in a
 temporary database). Printed per teacher and error rate: for each vowel the median and
-mean tick of convergence over the seeds that converged, and how many did; with
+mean tick of convergence over the seeds that converged, and how many did, and the median
+over seeds of how close its last answers came (``recent_ratio`` of
+:func:`babbler.brain.training.train`: a fraction of the start distance in the teacher's own
+metric, 0.05 being the convergence criterion); with
 ``--praat`` also the formants of the learned vowels measured by Praat (parselmouth, a
 test-time oracle: GPL, never used by the app) next to their targets.
 """
@@ -25,6 +28,7 @@ def register(benchmarks: argparse._SubParsersAction) -> None:
     parser = benchmarks.add_parser("train", help="ticks to converge per vowel, per teacher and error rate, over seeds")
     parser.add_argument("--teachers", default="stage1,stage2,listening")
     parser.add_argument("--errors", default="0,0.25")
+    parser.add_argument("--abstain", type=float, default=0.0, help="probability that the teacher gives no reward")
     parser.add_argument("--vowels", default="a,e,i,ae,u")
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--learner", default="default")
@@ -42,7 +46,7 @@ def _one(cell: dict[str, Any]) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as folder:
         request = TrainingRequest(
             vowels=tuple(cell["vowels"]), teacher=cell["teacher"], learner=cell["learner"], voice=cell["voice"],
-            error=cell["error"], max_ticks=cell["max_ticks"], seed=cell["seed"], db=Path(folder) / "bench.sqlite3",
+            error=cell["error"], abstain=cell["abstain"], max_ticks=cell["max_ticks"], seed=cell["seed"], db=Path(folder) / "bench.sqlite3",
         )
         outcome = train(request, progress=False)
     result = {**cell, "ticks": outcome["ticks"], "vowels": outcome["vowels"]}
@@ -85,9 +89,12 @@ def _summarise(results: list[dict[str, Any]], vowels: list[str]) -> list[dict[st
             for vowel in vowels:
                 ticks = [r["vowels"][vowel]["converged_at"] for r in cell]
                 done = [t for t in ticks if t is not None]
+                recent = [r["vowels"][vowel]["recent_ratio"] for r in cell]
+                heard = [x for x in recent if x is not None]
                 rows.append({"teacher": teacher, "error": error, "vowel": vowel, "runs": len(ticks),
                              "converged": len(done), "median": float(np.median(done)) if done else None,
-                             "mean": float(np.mean(done)) if done else None, "ticks": ticks})
+                             "mean": float(np.mean(done)) if done else None, "ticks": ticks,
+                             "recent_ratio": float(np.median(heard)) if heard else None, "recent_ratios": recent})
     return rows
 
 
@@ -100,18 +107,22 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise UsageError(str(error)) from None
     vowels = [v for v in args.vowels.split(",") if v]
-    cells = [{"teacher": t, "error": e, "seed": s, "vowels": vowels, "learner": args.learner, "voice": args.voice,
+    if not 0.0 <= args.abstain <= 1.0:
+        raise UsageError(f"--abstain must be in [0, 1], got {args.abstain}")
+    cells = [{"teacher": t, "error": e, "abstain": args.abstain, "seed": s, "vowels": vowels,
+              "learner": args.learner, "voice": args.voice,
               "max_ticks": args.max_ticks, "praat": args.praat}
              for t in teachers for e in errors for s in range(args.seeds)]
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         results = list(tqdm(pool.map(_one, cells), total=len(cells), desc="training runs", file=sys.stderr))
     summary = _summarise(results, vowels)
-    print(f"{'teacher':10} {'error':>5} {'vowel':>5} {'converged':>9} {'median':>8} {'mean':>8}")
+    print(f"{'teacher':10} {'error':>5} {'vowel':>5} {'converged':>9} {'median':>8} {'mean':>8} {'recent':>7}")
     for row in summary:
         median = "-" if row["median"] is None else f"{row['median']:.0f}"
         mean = "-" if row["mean"] is None else f"{row['mean']:.0f}"
+        recent = "-" if row["recent_ratio"] is None else f"{row['recent_ratio']:.3f}"
         print(f"{row['teacher']:10} {row['error']:5.2f} {row['vowel']:>5} {row['converged']:>4}/{row['runs']:<4} "
-              f"{median:>8} {mean:>8}")
+              f"{median:>8} {mean:>8} {recent:>7}")
     if args.praat:
         from babbler.mouth import vowel_target
 

@@ -27,6 +27,19 @@ moves of 0.4-0.6 in a glottal area went straight into silence). Under the listen
 (600 answers, child voice, 2 seeds per vowel) the mean distance of the last 50 answers went
 from 3.4-12.8 (5 of 10 runs ended on a silent or nasal plateau) to 0.5-4.2 (none did).
 
+With the prior comes the *homing test* (:mod:`babbler.learners.bisection.homing`): every
+``HOME_EVERY`` utterances (doubling after each failure) the learner asks whether its estimate
+sounds better with every control that strayed out of its window put back, and if the teacher
+agrees twice, forgets what pushed them out. Under the listening teacher the glottal and pitch
+controls stray early (far from the vowel a breathier voice sounds closer) and a one-control
+move cannot bring them back. Measured with the learner alone (300 answers, child voice, pilot
+seeds 100-103, 5 vowels; the median over the 20 episodes of the median judged distance of the
+last 50 answers, as a fraction of the rest posture's): 0.43 → 0.10 at 0 % error and 0.81 → 0.30
+at 25 %; intervals of 5 and 20 gave the same within noise. Its cost where the target really is
+outside the windows (an HL-distance teacher, the vowels with f0, ag, ap +0.2 and ps -0.2): 61.7
+→ 60.7 answers to converge at 0 %, 185.5 → 220.2 at 25 % (30 episodes each); with the vowels
+themselves 53.7 → 56.7 and 148.3 → 146.0.
+
 The widths are fixed by the controls' physiology, not fitted to any teacher's targets.
 Only learners with a ``prior_width`` option use them (the default learner); DUDC and HCGS
 explore as the thesis describes.
@@ -49,6 +62,7 @@ BABBLING_WIDTHS: dict[str, float] = {
     "ag": 0.05, "ap": 0.05, "ps": 0.05, "al": 0.05, "an": 0.05,
 }
 BABBLING_MASS = 0.9
+HOME_EVERY = 10  # utterances between homing tests (babbler.learners.bisection.homing), doubling after each failure
 ROBOT_MODEL_PRIOR = (0.4, 0.2, 0.4)  # interior, faces, vertex: the default learner's placement models in a robot
 _LEARNERS_WITH_A_PRIOR = frozenset({"default"})
 
@@ -60,5 +74,6 @@ def learner_options(learner: str, babbling: bool) -> dict[str, Any]:
         return {}
     options: dict[str, Any] = {"model_prior": ROBOT_MODEL_PRIOR}
     if babbling:
-        options.update(prior_width=tuple(BABBLING_WIDTHS[c.name] for c in CONTROLS), prior_mass=BABBLING_MASS)
+        options.update(prior_width=tuple(BABBLING_WIDTHS[c.name] for c in CONTROLS), prior_mass=BABBLING_MASS,
+                       home_every=HOME_EVERY)
     return options

@@ -5,14 +5,20 @@ in the teacher's own metric: the first tick at which an answer to that vowel com
 1/20 of the start distance (the robot's rest posture to the vowel's target) — unit-HL
 distance for stage 1 and 2, cepstral distance for the listening teacher
 (:class:`~babbler.teachers.vowel_teachers.Judgement`).
+
+How close each vowel got is reported too, as fractions of that start distance in the same
+metric: ``recent_ratio``, the median over the vowel's last :data:`RECENT_ANSWERS` answers (what
+the robot says now), and ``closest_ratio``, its best single answer.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from babbler.acoustics import measure_formants
@@ -20,6 +26,10 @@ from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.session import Pacing, TeachingSession, resume_session
 from babbler.store import Store
 from babbler.teachers.vowel_teachers import create_teacher
+
+# The closing distance is the median over this many of a vowel's last answers: one answer's distance carries
+# the rendering's own noise (for the listening teacher 0.19-0.32 cepstral units at the target).
+RECENT_ANSWERS = 50
 
 
 @dataclass(frozen=True)
@@ -94,6 +104,8 @@ def train(request: TrainingRequest, progress: bool = True, resume_robot: int | N
         converged_at: dict[str, int | None] = {v: None for v in request.vowels}
         last_action: dict[str, Any] = {}
         last_utterance: dict[str, int] = {}
+        recent: dict[str, deque[float]] = {v: deque(maxlen=RECENT_ANSWERS) for v in request.vowels}
+        closest: dict[str, float] = {}
         bar = tqdm(total=request.max_ticks, desc="training", unit="tick", disable=not progress, leave=False)
         bar.update(session.brain.tick_count)
         while session.brain.tick_count < request.max_ticks:
@@ -103,6 +115,9 @@ def train(request: TrainingRequest, progress: bool = True, resume_robot: int | N
             if judgement is not None:
                 last_action[judgement.vowel] = report.result.action
                 last_utterance[judgement.vowel] = report.result.utterance_id
+                ratio = judgement.judged_distance / session.teacher.start_distance(judgement.vowel)
+                recent[judgement.vowel].append(ratio)
+                closest[judgement.vowel] = min(ratio, closest.get(judgement.vowel, np.inf))
                 if judgement.converged and converged_at[judgement.vowel] is None:
                     converged_at[judgement.vowel] = report.result.tick
                     bar.set_postfix_str(f"{sum(t is not None for t in converged_at.values())}/{len(converged_at)} vowels")
@@ -116,12 +131,15 @@ def train(request: TrainingRequest, progress: bool = True, resume_robot: int | N
         for vowel in request.vowels:
             action = last_action.get(vowel)
             if action is None:
-                vowels[vowel] = {"converged_at": None, "hl": None, "formants": [None, None, None]}
+                vowels[vowel] = {"converged_at": None, "hl": None, "formants": [None, None, None],
+                                 "recent_ratio": None, "closest_ratio": None}
                 continue
             audio = body.utter(action, seed=last_utterance[vowel])
             vowels[vowel] = {
                 "converged_at": converged_at[vowel],
                 "hl": body.hl_values(action),
                 "formants": measure_formants(audio, body.sample_rate, count=3),
+                "recent_ratio": float(np.median(recent[vowel])),
+                "closest_ratio": closest[vowel],
             }
         return {"robot": session.robot_id, "ticks": session.brain.tick_count, "vowels": vowels}

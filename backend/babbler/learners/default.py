@@ -40,6 +40,11 @@ Design (measured under ST-1; see ``babbler bench table61`` and the notes in ``re
   noisy: a teacher with a noisy distance errs on near-ties). A *probe* — the point most
   likely to be within ``|u_0 - t| / 20`` of the target — is uttered instead when that
   probability reaches ``probe_threshold`` (at least one cut between probes).
+- **Homing** (``home_every``, robots only: it needs the babbling prior). Every few
+  utterances the learner tests whether its estimate is better with the controls that left
+  their prior windows put back at the start, and forgets what those controls were told
+  when the teacher agrees twice (:mod:`~babbler.learners.bisection.homing`): a joint move,
+  which a teacher with non-separable valleys can require (see Known limits).
 - **Robustness.** Labels ``None`` (no reward) teach nothing but the teacher's previous
   utterance still moves. With a ``repair``, moves that the repair would change are
   avoided when a feasible one is nearly as good, never twice in a row. Episodes longer
@@ -91,6 +96,9 @@ corner_threshold : float in (0, 1] or None, default 0.3
 corner_exit : float in [0, 1], default 0.25
     Once searching, stop when the weight falls below ``corner_exit · corner_threshold``
     (a few noisy answers must not toggle the search).
+home_every : int >= 1 or None, default None
+    Utterances between homing tests (doubling after each failed one); None: no homing.
+    Needs ``prior_width``. A robot's brain uses :data:`babbler.brain.babbling.HOME_EVERY`.
 
 The defaults were tuned on pilot episodes (runs 10000+ of ``bench table61``), never on the
 reported runs 0-99.
@@ -98,14 +106,17 @@ reported runs 0-99.
 Known limits (measured; the next designs should start here):
 
 - **Non-separable metrics trap one-coordinate moves.** Under the listening teacher (child
-  voice, 600 answers, learner alone with the mouth), the estimate stops where one-control
+  voice, 600 answers, learner alone with the mouth, no homing), the estimate stops where one-control
   moves do not improve the cepstral distance although a joint move does: for /e/ it ended at
   0.19 of the start distance with ap and ps 0.29 and 0.40 from the target (ag 0.05); putting
   ap, ps or both back made it worse (0.35, 0.23, 0.45), scans of ap and ps alone over the
   box found nothing better than 0.19, while the straight line to the
   target improves all along (0.16, 0.15, 0.13 at 1/4, 1/2, 3/4; the target: 0.02). The answers
   there are consistent, not noise: a per-coordinate error rate (each control its own ``e``)
-  did not help (tried, not kept). Escaping needs moves along several controls at once.
+  did not help, nor did forgetting old cuts, nor holding phonation until the formants
+  settled (tried, not kept). Escaping needs moves along several controls at once; homing is
+  one (measured in :mod:`babbler.brain.babbling`), for the controls that left their windows.
+  Inside the windows the trap remains.
 - **Model weights are noisy after multi-coordinate moves.** The replay correction is a
   Monte-Carlo mean over 20 draws per error rate; once corner queries or probes dominate the
   episode, the vertex model's weight swings (pilot run 10010, d = 5, 25 % error, a vertex
@@ -127,6 +138,7 @@ from babbler.learners.base import Label, Learner, Repair, clip_to_box
 from babbler.learners.bisection.belief import Belief, corrected_belief, corrected_weights
 from babbler.learners.bisection.cuts import reachable_cuts, variance_reduction
 from babbler.learners.bisection.history import History
+from babbler.learners.bisection.homing import HomingTest
 from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses, Marginals
 from babbler.learners.bisection.vertices import MAX_DIM as CORNER_MAX_DIM
 from babbler.learners.bisection.vertices import best_corner_query, corner_belief, corners
@@ -165,7 +177,8 @@ class DefaultLearner(Learner):
                  probe_threshold: float = 0.3, min_step: float = 0.5, step_gain: float = 3.0,
                  draws_per_error: int = 20, refresh_every: int = 5, gate: float = 0.5,
                  max_history: int = 600, prior_width: float | tuple[float, ...] | None = None,
-                 prior_mass: float = 0.8, corner_threshold: float | None = 0.3, corner_exit: float = 0.25) -> None:
+                 prior_mass: float = 0.8, corner_threshold: float | None = 0.3, corner_exit: float = 0.25,
+                 home_every: int | None = None) -> None:
         super().__init__(dim, start, seed, repair)
         self.errors = tuple(_check("each error rate", e, 0.0, 0.6, low_open=True) for e in errors)
         self.error_prior = tuple(_check("each error_prior weight", w, 0.0, math.inf, low_open=True)
@@ -193,13 +206,15 @@ class DefaultLearner(Learner):
         self.corner_exit = _check("corner_exit", corner_exit, 0.0, 1.0)
         if self.prior_mass >= 1.0:
             raise ValueError(f"prior_mass must lie in (0, 1), got {prior_mass!r}")
+        self.home_every = None if home_every is None else int(_check("home_every", home_every, 1, 1_000_000))
+        if self.home_every is not None and self.prior_width is None:
+            raise ValueError("home_every needs a babbling prior (prior_width): homing returns controls to its windows")
         hypotheses = Hypotheses.standard(self.errors, self.error_prior, self.face_atom, self.model_prior,
                                          self.central_window, self.central_mass)
         self.posterior = FactorisedPosterior(self.dim, hypotheses)
         if self.prior_width is not None:
             for j in range(self.dim):
-                width = self.prior_width[j]
-                self.posterior.observe_prior(j, self.start[j] - width, self.start[j] + width, self.prior_mass)
+                self._reset_to_prior(j)
         self.history = History(self.start, limit=self.max_history)
         self.rng = np.random.default_rng(self.seed)
         self.point = self.start.copy()
@@ -216,6 +231,8 @@ class DefaultLearner(Learner):
         self.cornering = False    # corner search is on (see _corner_query)
         self.returning = False    # the search just ended: return to the estimate first
         self.corner_exits = 0
+        self.homing = None if self.home_every is None else \
+            HomingTest(self.start, np.asarray(self.prior_width), self.home_every)
 
     def options(self) -> dict[str, Any]:
         return {"errors": list(self.errors), "error_prior": list(self.error_prior), "face_atom": self.face_atom,
@@ -225,7 +242,7 @@ class DefaultLearner(Learner):
                 "refresh_every": self.refresh_every, "gate": self.gate, "max_history": self.max_history,
                 "prior_width": None if self.prior_width is None else list(self.prior_width),
                 "prior_mass": self.prior_mass, "corner_threshold": self.corner_threshold,
-                "corner_exit": self.corner_exit}
+                "corner_exit": self.corner_exit, "home_every": self.home_every}
 
     # --- beliefs -----------------------------------------------------------------------------
 
@@ -347,6 +364,10 @@ class DefaultLearner(Learner):
         due = self.stale or self.since_refresh >= self.refresh_every
         belief = self._refresh() if due and self.history.size <= self.max_history else None
         weights, marginals, _, var, estimate = self._summary()
+        homing = None if self.homing is None else self.homing.propose(estimate)
+        if homing is not None:
+            self.probing = True
+            return homing
         corner = self._corner_query(weights)
         if corner is not None:
             self.probing = True
@@ -370,6 +391,11 @@ class DefaultLearner(Learner):
         return self._cut_query(weights, marginals, var)
 
     def _feedback(self, x: np.ndarray, label: Label) -> None:
+        stray = None if self.homing is None else self.homing.observe(label)
+        if stray is not None:   # the homing test passed: forget what pushed these controls out
+            for j in stray:
+                self._reset_to_prior(int(j))
+            self.stale = True
         moved = np.flatnonzero(np.abs(x - self.point) > 1e-12)
         cut = len(moved) == 1 and label in ("bad", "none")
         if cut:
@@ -383,6 +409,11 @@ class DefaultLearner(Learner):
         self.point = x.copy()
         self.since_refresh += 1
 
+    def _reset_to_prior(self, j: int) -> None:
+        self.posterior.reset(j)
+        width = self.prior_width[j]
+        self.posterior.observe_prior(j, self.start[j] - width, self.start[j] + width, self.prior_mass)
+
     def best(self) -> np.ndarray:
         *_, estimate = self._summary()
         return clip_to_box(estimate, self.repair)
@@ -395,7 +426,8 @@ class DefaultLearner(Learner):
                 "log_correction": self.log_correction.copy(), "cuts_since_probe": self.cuts_since_probe,
                 "since_refresh": self.since_refresh, "stale": self.stale, "probing": self.probing,
                 "blocked": self.blocked, "cornering": self.cornering, "returning": self.returning,
-                "corner_exits": self.corner_exits}
+                "corner_exits": self.corner_exits,
+                "homing": None if self.homing is None else self.homing.state_dict()}
 
     def _load_state(self, state: dict[str, Any]) -> None:
         self.posterior.load_state_dict(state["posterior"])
@@ -415,3 +447,6 @@ class DefaultLearner(Learner):
         self.cornering = bool(state.get("cornering", False))
         self.returning = bool(state.get("returning", False))
         self.corner_exits = int(state.get("corner_exits", 0))
+        if self.homing is not None:   # states saved before homing start a fresh test cycle
+            if state.get("homing") is not None:
+                self.homing.load_state_dict(state["homing"])

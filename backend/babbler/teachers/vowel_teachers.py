@@ -178,6 +178,10 @@ class Teacher(ABC):
         self.current = int(state["current"])
         self.awaiting = state["awaiting"]
 
+    def start_distance(self, vowel: str) -> float:
+        """``D0`` of ``vowel`` in this teacher's own metric: the rest posture's distance to the target."""
+        return self._judged_start(vowel)
+
     @abstractmethod
     def _prompt(self, vowel: str) -> Prompt: ...
 

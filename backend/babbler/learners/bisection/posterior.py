@@ -219,6 +219,19 @@ class FactorisedPosterior:
             self._coarsen(j)
         self._refresh_evidence(np.array([j]))
 
+    def reset(self, j: int) -> None:
+        """Forget everything coordinate ``j`` was told, its prior factor included (call
+        :meth:`observe_prior` again to restore that)."""
+        self.edges[j] = 1.0
+        self.edges[j, 0] = 0.0
+        self.loglik[j] = 0.0
+        self.offset[j] = 0.0
+        self.count[j] = 1
+        if self.hypotheses.window > 0.0:
+            self._split_at(j, 0.5 - self.hypotheses.window)
+            self._split_at(j, 0.5 + self.hypotheses.window)
+        self._refresh_evidence(np.array([j]))
+
     def observe_prior(self, j: int, lo: float, hi: float, mass_inside: float) -> None:
         """Make coordinate ``j``'s prior put ``mass_inside`` of its interior density on ``[lo, hi]``.
 
