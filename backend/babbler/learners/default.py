@@ -27,7 +27,15 @@ Design (measured under ST-1; see ``babbler bench table61`` and the notes in ``re
   several coordinates between corners tests several of them in one answer, which
   one-coordinate cuts cannot. When the search ends, the next utterance returns to the
   posterior estimate (from a corner, a one-coordinate move reaches only half of each
-  coordinate's cuts). Only without a repair and for ``dim <= 10``.
+  coordinate's cuts). The vertex model's weight then comes from the same exact replay
+  (:func:`~babbler.learners.bisection.vertices.vertex_log_correction`), not from a few
+  sampled corners. Only without a repair and for ``dim <= 8``
+  (:data:`~babbler.learners.bisection.vertices.MAX_DIM`).
+- **Opening at the middle** (``open_at_middle``, with the central model). The first
+  utterance is the box's middle: Good there (within half the start distance) is likely
+  if the target is mid-range and impossible if it is a corner, so one answer tells the
+  two models apart before the cuts or the corner search have spent a step on the wrong
+  one.
 - **What cuts leave out.** Absolute Good labels (``|u - t| <= |u_0 - t| / 2^(k+1)``, an
   Apollonius ball), the comparisons of probes, and the error-rate evidence of spoken
   Goods are restored by replaying the exact teacher for stratified posterior draws
@@ -96,6 +104,8 @@ corner_threshold : float in (0, 1] or None, default 0.3
 corner_exit : float in [0, 1], default 0.25
     Once searching, stop when the weight falls below ``corner_exit · corner_threshold``
     (a few noisy answers must not toggle the search).
+open_at_middle : bool, default True
+    Utter the box's middle first (only without a repair and with the central model).
 home_every : int >= 1 or None, default None
     Utterances between homing tests (doubling after each failed one); None: no homing.
     Needs ``prior_width``. A robot's brain uses :data:`babbler.brain.babbling.HOME_EVERY`.
@@ -119,12 +129,13 @@ Known limits (measured; the next designs should start here):
   Inside the windows the trap remains.
 - **Model weights are noisy after multi-coordinate moves.** The replay correction is a
   Monte-Carlo mean over 20 draws per error rate; once corner queries or probes dominate the
-  episode, the vertex model's weight swings (pilot run 10010, d = 5, 25 % error, a vertex
-  world: 0.77, 0.46, 0.59, 0.47, 0.30, 0.79, 0.21 over seven answers), which starts and
-  stops the corner search on noise. Its
-  exact value is cheap (all 2^d corners replayed), but the other models' values stay
-  sampled and biased low, so using it alone made random worlds enter futile corner
-  searches (d = 10, 0 %, random: 63 steps on pilots, against 54).
+  episode, a model's weight swings with the draws (the vertex model's, before its exact
+  correction, in pilot run 10010, d = 5, 25 % error, a vertex world: 0.77, 0.46, 0.59,
+  0.47, 0.30, 0.79, 0.21 over seven answers). The vertex model's correction is now exact;
+  the other models' stay sampled and biased low, which is why corner search stops at
+  ``dim = 8``: at ``dim = 10`` random worlds entered futile corner searches (0 %: 63 steps
+  on pilots, against 54). Stratifying the draws by (model, error) cell, 5 or 20 each, did
+  not help (d = 5, 25 %: boundary 12.5 and 12.7 against 12.0 on pilots).
 """
 
 from __future__ import annotations
@@ -178,7 +189,7 @@ class DefaultLearner(Learner):
                  draws_per_error: int = 20, refresh_every: int = 5, gate: float = 0.5,
                  max_history: int = 600, prior_width: float | tuple[float, ...] | None = None,
                  prior_mass: float = 0.8, corner_threshold: float | None = 0.3, corner_exit: float = 0.25,
-                 home_every: int | None = None) -> None:
+                 home_every: int | None = None, open_at_middle: bool = True) -> None:
         super().__init__(dim, start, seed, repair)
         self.errors = tuple(_check("each error rate", e, 0.0, 0.6, low_open=True) for e in errors)
         self.error_prior = tuple(_check("each error_prior weight", w, 0.0, math.inf, low_open=True)
@@ -206,6 +217,9 @@ class DefaultLearner(Learner):
         self.corner_exit = _check("corner_exit", corner_exit, 0.0, 1.0)
         if self.prior_mass >= 1.0:
             raise ValueError(f"prior_mass must lie in (0, 1), got {prior_mass!r}")
+        if not isinstance(open_at_middle, (bool, np.bool_)):
+            raise ValueError(f"open_at_middle must be true or false, got {open_at_middle!r}")
+        self.open_at_middle = bool(open_at_middle)
         self.home_every = None if home_every is None else int(_check("home_every", home_every, 1, 1_000_000))
         if self.home_every is not None and self.prior_width is None:
             raise ValueError("home_every needs a babbling prior (prior_width): homing returns controls to its windows")
@@ -231,6 +245,9 @@ class DefaultLearner(Learner):
         self.cornering = False    # corner search is on (see _corner_query)
         self.returning = False    # the search just ended: return to the estimate first
         self.corner_exits = 0
+        # The opening utterance (see _propose): only where the central model competes with the vertex model.
+        self.opens_at_middle = self.open_at_middle and self.repair is None and len(self.model_prior) == 4 \
+            and self.model_prior[3] > 0
         self.homing = None if self.home_every is None else \
             HomingTest(self.start, np.asarray(self.prior_width), self.home_every)
 
@@ -242,7 +259,8 @@ class DefaultLearner(Learner):
                 "refresh_every": self.refresh_every, "gate": self.gate, "max_history": self.max_history,
                 "prior_width": None if self.prior_width is None else list(self.prior_width),
                 "prior_mass": self.prior_mass, "corner_threshold": self.corner_threshold,
-                "corner_exit": self.corner_exit, "home_every": self.home_every}
+                "corner_exit": self.corner_exit, "home_every": self.home_every,
+                "open_at_middle": self.open_at_middle}
 
     # --- beliefs -----------------------------------------------------------------------------
 
@@ -250,7 +268,8 @@ class DefaultLearner(Learner):
         """Fresh draws; re-estimate the hypothesis correction unless the episode is too long to replay."""
         replay = self.history.size <= self.max_history
         belief = corrected_belief(self.posterior, self.history.utterances, self.history.spoken,
-                                  self.history.factorised, self.draws_per_error, self.rng, replay=replay)
+                                  self.history.factorised, self.draws_per_error, self.rng, replay=replay,
+                                  vertices=self.corners)
         if replay:
             self.log_correction = belief.log_correction
         self.since_refresh = 0
@@ -363,6 +382,12 @@ class DefaultLearner(Learner):
     def _propose(self) -> np.ndarray:
         due = self.stale or self.since_refresh >= self.refresh_every
         belief = self._refresh() if due and self.history.size <= self.max_history else None
+        if self.opens_at_middle and self.history.size == 0:
+            # Good iff D <= D0 / 2: likely in a central world, impossible in a vertex world (the middle is
+            # sqrt(dim) / 2 from every corner, and D0 <= sqrt(dim)); one answer moves weight between the two
+            # models that the corner search and the cuts disagree on most, before either has spent a step.
+            self.probing = True
+            return np.full(self.dim, 0.5)
         weights, marginals, _, var, estimate = self._summary()
         homing = None if self.homing is None else self.homing.propose(estimate)
         if homing is not None:

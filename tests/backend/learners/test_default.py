@@ -106,7 +106,7 @@ def test_replay_agrees_with_the_teachers_judge():
 
 def test_first_query_moves_one_coordinate_across_the_prior_median():
     start = np.array([0.2, 0.7, 0.9])
-    learner = DefaultLearner(3, start, seed=0)
+    learner = DefaultLearner(3, start, seed=0, open_at_middle=False)
     q = learner.propose()
     moved = np.flatnonzero(q != start)
     assert len(moved) == 1
@@ -369,7 +369,7 @@ def test_babbling_prior_puts_its_mass_around_the_start():
 def test_babbling_prior_keeps_the_first_moves_near_the_start():
     start = np.full(10, 0.5)
     narrow = DefaultLearner(10, start, seed=0, prior_width=0.05, prior_mass=0.9)
-    wide = DefaultLearner(10, start, seed=0)
+    wide = DefaultLearner(10, start, seed=0, open_at_middle=False)   # the cuts, not the opening
     for learner in (narrow, wide):
         moves, previous = [], start
         for label in ["bad", "none"] * 5:

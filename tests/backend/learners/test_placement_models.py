@@ -10,8 +10,9 @@ import pytest
 from babbler import learners
 from babbler.brain.babbling import learner_options
 from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses
-from babbler.learners.bisection.replay import BAD, GOOD, NONE, true_labels
-from babbler.learners.bisection.vertices import CornerBelief, best_corner_query, corner_belief, corners
+from babbler.learners.bisection.replay import BAD, GOOD, NONE, correction_loglik, true_labels
+from babbler.learners.bisection.vertices import (CornerBelief, best_corner_query, corner_belief, corners,
+                                                 vertex_log_correction)
 from babbler.learners.default import DefaultLearner
 from babbler.serialization import load, save
 from babbler.teachers import ST1Teacher, TriStateJudge, draw_episode
@@ -98,7 +99,43 @@ def test_corners_enumerates_the_box_corners():
     v = corners(3)
     assert v.shape == (8, 3) and len({tuple(row) for row in v}) == 8 and set(np.unique(v)) == {0.0, 1.0}
     with pytest.raises(ValueError):
-        corners(11)
+        corners(9)                     # beyond MAX_DIM = 8
+    assert DefaultLearner(9, np.full(9, 0.2), seed=0).corners is None
+    assert DefaultLearner(8, np.full(8, 0.2), seed=0).corners.shape == (256, 8)
+
+
+def test_the_vertex_correction_is_the_exact_mean_over_corners():
+    """vertex_log_correction == log sum_v P(v | e) G(v, e), written out corner by corner."""
+    rng = np.random.default_rng(3)
+    posterior = FactorisedPosterior(3, Hypotheses.standard(ERRORS, (1.0, 1.0), 0.2, (0.2, 0.1, 0.3, 0.4)))
+    posterior.observe_cut(0, 0.5, True, "none")              # t_0 likely above 0.5
+    posterior.observe_cut(2, 0.4, False, "bad")              # t_2 likely above 0.4
+    utterances = np.vstack([rng.random((4, 3)), corners(3)[[6, 3]]])
+    spoken = np.array([NONE, BAD, GOOD, NONE, BAD])
+    factorised = np.array([True, False, False, True, False])
+    vertices = corners(3)
+    atoms = posterior.vertex_atoms()
+    errors = np.array(ERRORS)
+    got = vertex_log_correction(vertices, atoms, errors, utterances, spoken, factorised)
+    for k, e in enumerate(errors):
+        total = 0.0
+        for v in vertices:
+            prior = np.prod([atoms[j, k] if v[j] == 0 else 1 - atoms[j, k] for j in range(3)])
+            g = correction_loglik(v[None], np.array([e]), utterances, spoken, factorised)[0]
+            total += prior * np.exp(g)
+        assert got[k] == pytest.approx(np.log(total))
+    # the atoms follow the cuts: P(t_0 = 0) small, t_1 untouched
+    assert atoms[0, 0] < 0.1 and atoms[1, 0] == pytest.approx(0.5)
+
+
+def test_the_opening_utterance_is_the_middle_only_with_the_central_model_and_no_repair():
+    start = np.array([0.1, 0.8, 0.3])
+    np.testing.assert_array_equal(DefaultLearner(3, start, seed=0).propose(), [0.5, 0.5, 0.5])
+    for options in ({"open_at_middle": False}, {"model_prior": (0.4, 0.2, 0.4)}, {"repair": lambda x: x}):
+        first = DefaultLearner(3, start, seed=0, **options).propose()
+        assert not np.allclose(first, 0.5)                     # a cut or a corner, as before
+    with pytest.raises(ValueError, match="open_at_middle"):
+        DefaultLearner(3, start, seed=0, open_at_middle="yes")
 
 
 def test_corner_belief_replays_the_teacher_exactly():

@@ -23,6 +23,7 @@ import numpy as np
 
 from babbler.learners.bisection.posterior import FactorisedPosterior
 from babbler.learners.bisection.replay import correction_loglik
+from babbler.learners.bisection.vertices import vertex_log_correction
 
 
 @dataclass(frozen=True)
@@ -53,12 +54,14 @@ def _group_log_mean_exp(values: np.ndarray, groups: np.ndarray, n_groups: int) -
 
 def corrected_belief(posterior: FactorisedPosterior, utterances: np.ndarray, spoken: np.ndarray,
                      factorised: np.ndarray, per_error: int, rng: np.random.Generator,
-                     replay: bool = True) -> Belief:
+                     replay: bool = True, vertices: np.ndarray | None = None) -> Belief:
     """Draw ``per_error`` targets per error hypothesis and weigh them by the exact likelihood.
 
     ``utterances`` (n + 1, dim), ``spoken`` (n,) label codes, ``factorised`` (n,) bool: the episode so far
     (see :func:`~babbler.learners.bisection.replay.correction_loglik`). ``replay=False`` skips the
-    correction (plain draws from the factorised posterior, zero log correction).
+    correction (plain draws from the factorised posterior, zero log correction). ``vertices`` (2^dim, dim),
+    if given: the vertex model (index 2) gets its exact correction instead of the sampled one
+    (:func:`~babbler.learners.bisection.vertices.vertex_log_correction`).
     """
     weights = posterior.hypothesis_weights()
     n_models, n_errors = weights.shape
@@ -74,6 +77,9 @@ def corrected_belief(posterior: FactorisedPosterior, utterances: np.ndarray, spo
     stratum = _group_log_mean_exp(log_g, errors, n_errors)
     cell = _group_log_mean_exp(log_g, models * n_errors + errors, n_models * n_errors).reshape(n_models, n_errors)
     cell = np.where(np.isfinite(cell), cell, stratum[None, :])            # hypotheses no draw fell in
+    if vertices is not None and replay and len(spoken):
+        cell[2] = vertex_log_correction(vertices, posterior.vertex_atoms(), posterior.hypotheses.errors,
+                                        utterances, spoken, factorised)
     log_w = np.log(np.maximum(weights.sum(axis=0), 1e-300))[errors] + log_g
     draw_weights = np.exp(log_w - log_w.max())
     return Belief(cell - cell.max(), targets, draw_weights / draw_weights.sum())

@@ -320,6 +320,13 @@ class FactorisedPosterior:
 
     # --- summaries ---------------------------------------------------------------------------
 
+    def vertex_atoms(self) -> np.ndarray:
+        """(dim, n_e) ``P(t_j = 0)`` under the vertex model (its two face atoms), per error rate."""
+        lik = np.exp(self.loglik)
+        at0 = lik[:, :, 0]
+        at1 = lik[np.arange(self.dim), :, self.count - 1]
+        return at0 / (at0 + at1)
+
     def hypothesis_weights(self) -> np.ndarray:
         """(n_M, n_e) posterior probability of each hypothesis."""
         h = self.hypotheses

@@ -27,11 +27,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from babbler.learners.bisection.replay import BAD, GOOD, NONE, SILENT, true_labels
+from babbler.learners.bisection.replay import BAD, GOOD, NONE, SILENT, correction_loglik, true_labels
 
-# 2^dim corners are enumerated: beyond this many dimensions the search is not offered.
-MAX_DIM = 10
-# Candidate queries: the most probable corners (all of them up to dim 8).
+# 2^dim corners are enumerated and replayed at every step: beyond this many dimensions the search is not
+# offered. Measured (pilot runs, d = 10, 0 % error): with it, a random target's episode entered futile corner
+# searches (63 steps against 54), while a vertex target converges in 14 steps without it (target <= 89).
+MAX_DIM = 8
+# Candidate queries: the most probable corners (all of them up to MAX_DIM).
 MAX_CANDIDATES = 256
 
 
@@ -76,6 +78,31 @@ def corner_belief(vertices: np.ndarray, errors: np.ndarray, error_prior: np.ndar
     distance = np.linalg.norm(vertices[:, None, :] - utterances[[0, -1]][None, :, :], axis=2)
     bar = distance[:, 0] / 2.0 ** ((labels == GOOD).sum(axis=1) + 1)
     return CornerBelief(joint.sum(axis=1), joint, distance[:, 1], bar)
+
+
+def vertex_log_correction(vertices: np.ndarray, vertex_atoms: np.ndarray, errors: np.ndarray,
+                          utterances: np.ndarray, spoken: np.ndarray, factorised: np.ndarray) -> np.ndarray:
+    """(n_e,) the vertex model's exact log mean correction likelihood under each error rate.
+
+    The Monte-Carlo correction of :func:`~babbler.learners.bisection.belief.corrected_belief` averages
+    the correction likelihood ``G`` over a few draws per hypothesis; under the vertex model the target is
+    one of ``V = 2^dim`` corners, so the mean is a finite sum: ``log Σ_v P(v | e) G(v, e)``, with
+    ``P(v | e) = Π_j P(t_j = v_j | e)`` the factorised vertex posterior (``vertex_atoms`` (dim, n_e):
+    ``P(t_j = 0 | e)``). A few draws miss the one corner the answers point at, and the weight of the
+    model then swings with the draws.
+
+    ``vertices`` (V, dim); ``utterances``, ``spoken``, ``factorised`` as in
+    :func:`~babbler.learners.bisection.replay.correction_loglik`.
+    """
+    with np.errstate(divide="ignore"):
+        log_prior = np.where(vertices[:, :, None] == 0.0, np.log(vertex_atoms)[None],
+                             np.log1p(-vertex_atoms)[None]).sum(axis=1)                       # (V, n_e)
+    n_e = len(errors)
+    log_g = correction_loglik(np.repeat(vertices, n_e, axis=0), np.tile(errors, len(vertices)), utterances,
+                              spoken, factorised).reshape(len(vertices), n_e)
+    total = log_prior + log_g
+    top = total.max(axis=0)
+    return top + np.log(np.exp(total - top).sum(axis=0))
 
 
 def best_corner_query(vertices: np.ndarray, belief: CornerBelief, errors: np.ndarray) -> tuple[np.ndarray, float]:
