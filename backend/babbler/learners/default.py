@@ -133,8 +133,8 @@ Known limits (measured; the next designs should start here):
   correction, in pilot run 10010, d = 5, 25 % error, a vertex world: 0.77, 0.46, 0.59,
   0.47, 0.30, 0.79, 0.21 over seven answers). The vertex model's correction is now exact;
   the other models' stay sampled and biased low, which is why corner search stops at
-  ``dim = 8``: at ``dim = 10`` random worlds entered futile corner searches (0 %: 63 steps
-  on pilots, against 54). Stratifying the draws by (model, error) cell, 5 or 20 each, did
+  ``dim = 8``: at ``dim = 10`` random worlds entered futile corner searches (0 %: 68.5 steps
+  on pilots, against 53.5). Stratifying the draws by (model, error) cell, 5 or 20 each, did
   not help (d = 5, 25 %: boundary 12.5 and 12.7 against 12.0 on pilots).
 """
 

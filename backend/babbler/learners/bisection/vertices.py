@@ -30,8 +30,9 @@ import numpy as np
 from babbler.learners.bisection.replay import BAD, GOOD, NONE, SILENT, correction_loglik, true_labels
 
 # 2^dim corners are enumerated and replayed at every step: beyond this many dimensions the search is not
-# offered. Measured (pilot runs, d = 10, 0 % error): with it, a random target's episode entered futile corner
-# searches (63 steps against 54), while a vertex target converges in 14 steps without it (target <= 89).
+# offered. Measured on pilot runs 10000-10099 at d = 10, 0 % error, with the search allowed there: random
+# targets 68.5 steps (53.5 without: futile corner searches), vertex targets 10.6 (14.2 without; the
+# issue's bound is 89).
 MAX_DIM = 8
 # Candidate queries: the most probable corners (all of them up to MAX_DIM).
 MAX_CANDIDATES = 256
