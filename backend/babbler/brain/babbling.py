@@ -30,8 +30,8 @@ from 3.4-12.8 (5 of 10 runs ended on a silent or nasal plateau) to 0.5-4.2 (none
 With the prior comes the *homing test* (:mod:`babbler.learners.bisection.homing`): every
 ``HOME_EVERY`` utterances (doubling after each failure) the learner asks whether its estimate
 sounds better with every control that strayed out of its window put back, and if the teacher
-agrees twice, forgets what pushed them out. Under the listening teacher the glottal and pitch
-controls stray early (far from the vowel a breathier voice sounds closer) and a one-control
+agrees twice, forgets what pushed them out. Under the listening teacher the glottal controls,
+f0 and ps stray early (far from the vowel a breathier voice sounds closer) and a one-control
 move cannot bring them back. Measured with the learner alone (300 answers, child voice, pilot
 seeds 100-103, 5 vowels; the median over the 20 episodes of the median judged distance of the
 last 50 answers, as a fraction of the rest posture's): 0.43 → 0.10 at 0 % error and 0.81 → 0.30

@@ -3,11 +3,12 @@
 A robot's learner starts at its rest posture with a *babbling prior* (most of each
 control's prior mass within a window around the start; :mod:`babbler.brain.babbling`).
 A teacher who judges by ear does not judge coordinates separately: far from the vowel,
-a breathier or differently pitched voice can sound *closer* (it blurs the spectrum), so
-early answers push glottal and pitch controls out of their windows, and once the
-resonances are right the answers on any one of those controls say "stay" (a valley a
-one-coordinate move cannot leave; measured in the default learner's docstring). What it
-takes is one joint move: every stray control back at once.
+a breathier voice can sound *closer* (at the rest posture, /e/ under the listening teacher:
+ag +0.3 gives 0.77 of the start distance, ap +0.3 0.86). Early answers push the glottal
+controls, and in measured runs f0 and ps, out of their windows; once the resonances are
+right, the answers on any one of them say "stay" (a valley a one-coordinate move cannot
+leave; measured in the default learner's docstring). What it takes is one joint move:
+every stray control back at once.
 
 The test compares the estimate ``E`` with its *homed* version ``H`` (``E`` with every
 control outside its window set back to the start) in three utterances, ``E, H, E``: it
