@@ -46,7 +46,8 @@ def _one(cell: dict[str, Any]) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as folder:
         request = TrainingRequest(
             vowels=tuple(cell["vowels"]), teacher=cell["teacher"], learner=cell["learner"], voice=cell["voice"],
-            error=cell["error"], abstain=cell["abstain"], max_ticks=cell["max_ticks"], seed=cell["seed"], db=Path(folder) / "bench.sqlite3",
+            error=cell["error"], abstain=cell["abstain"], max_ticks=cell["max_ticks"], seed=cell["seed"],
+            db=Path(folder) / "bench.sqlite3",
         )
         outcome = train(request, progress=False)
     result = {**cell, "ticks": outcome["ticks"], "vowels": outcome["vowels"]}

@@ -228,7 +228,7 @@ class DefaultLearner(Learner):
         self.posterior = FactorisedPosterior(self.dim, hypotheses)
         if self.prior_width is not None:
             for j in range(self.dim):
-                self._reset_to_prior(j)
+                self._observe_babbling_prior(j)
         self.history = History(self.start, limit=self.max_history)
         self.rng = np.random.default_rng(self.seed)
         self.point = self.start.copy()
@@ -419,7 +419,8 @@ class DefaultLearner(Learner):
         stray = None if self.homing is None else self.homing.observe(label)
         if stray is not None:   # the homing test passed: forget what pushed these controls out
             for j in stray:
-                self._reset_to_prior(int(j))
+                self.posterior.reset(int(j))
+                self._observe_babbling_prior(int(j))
             self.stale = True
         moved = np.flatnonzero(np.abs(x - self.point) > 1e-12)
         cut = len(moved) == 1 and label in ("bad", "none")
@@ -434,8 +435,7 @@ class DefaultLearner(Learner):
         self.point = x.copy()
         self.since_refresh += 1
 
-    def _reset_to_prior(self, j: int) -> None:
-        self.posterior.reset(j)
+    def _observe_babbling_prior(self, j: int) -> None:
         width = self.prior_width[j]
         self.posterior.observe_prior(j, self.start[j] - width, self.start[j] + width, self.prior_mass)
 
@@ -472,6 +472,5 @@ class DefaultLearner(Learner):
         self.cornering = bool(state.get("cornering", False))
         self.returning = bool(state.get("returning", False))
         self.corner_exits = int(state.get("corner_exits", 0))
-        if self.homing is not None:   # states saved before homing start a fresh test cycle
-            if state.get("homing") is not None:
-                self.homing.load_state_dict(state["homing"])
+        if self.homing is not None and state.get("homing") is not None:   # older states: a fresh test cycle
+            self.homing.load_state_dict(state["homing"])

@@ -183,16 +183,13 @@ class FactorisedPosterior:
         self.dim = dim
         self.hypotheses = hypotheses
         n_e = len(hypotheses.errors)
-        self.edges = np.zeros((dim, 9))
-        self.edges[:, 1:] = 1.0
+        self.edges = np.ones((dim, 9))
         self.loglik = np.zeros((dim, n_e, 8))
         self.offset = np.zeros((dim, n_e))
         self.count = np.ones(dim, dtype=np.int64)
         self.log_evidence = np.zeros((dim, len(hypotheses.model_prior), n_e))
-        if hypotheses.window > 0.0:
-            for j in range(dim):
-                self._split_at(j, 0.5 - hypotheses.window)
-                self._split_at(j, 0.5 + hypotheses.window)
+        for j in range(dim):
+            self._blank(j)
         self._refresh_evidence(np.arange(dim))
 
     # --- updates -----------------------------------------------------------------------------
@@ -220,8 +217,12 @@ class FactorisedPosterior:
         self._refresh_evidence(np.array([j]))
 
     def reset(self, j: int) -> None:
-        """Forget everything coordinate ``j`` was told, its prior factor included (call
-        :meth:`observe_prior` again to restore that)."""
+        """Coordinate ``j`` as new: one segment (split at the central window's edges, if any) and no
+        observations, its prior factor included (call :meth:`observe_prior` again to restore that)."""
+        self._blank(j)
+        self._refresh_evidence(np.array([j]))
+
+    def _blank(self, j: int) -> None:
         self.edges[j] = 1.0
         self.edges[j, 0] = 0.0
         self.loglik[j] = 0.0
@@ -230,7 +231,6 @@ class FactorisedPosterior:
         if self.hypotheses.window > 0.0:
             self._split_at(j, 0.5 - self.hypotheses.window)
             self._split_at(j, 0.5 + self.hypotheses.window)
-        self._refresh_evidence(np.array([j]))
 
     def observe_prior(self, j: int, lo: float, hi: float, mass_inside: float) -> None:
         """Make coordinate ``j``'s prior put ``mass_inside`` of its interior density on ``[lo, hi]``.

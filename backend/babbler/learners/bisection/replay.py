@@ -11,6 +11,8 @@ of moves that changed several coordinates (probes).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 GOOD, NONE, BAD, SILENT = 0, 1, 2, -1
@@ -78,18 +80,43 @@ def correction_loglik(targets: np.ndarray, errors: np.ndarray, utterances: np.nd
         comparison likelihood is already counted, so only a true Good there (which makes the label
         uninformative about the side) changes anything
     """
-    distance = _distances(targets, utterances)
-    good = _goods(distance)
-    right, wrong = np.log1p(-errors)[:, None], np.log(errors / 2.0)[:, None]
-    total = np.zeros(len(targets))
-    rest = np.flatnonzero(~factorised & (spoken != SILENT))
-    if len(rest):
+    return CorrectionTerms.replay(targets, utterances, spoken, factorised).loglik(
+        np.log1p(-errors)[:, None], np.log(errors / 2.0)[:, None])
+
+
+@dataclass(frozen=True)
+class CorrectionTerms:
+    """What the correction likelihood needs of one replay, for any error rates (K candidates).
+
+    ``rest_match`` (K, R): whether each label the cuts did not use matches the candidate's exact label;
+    ``cut_good`` (K, C) and ``cut_match`` (K, C): for the cuts on which some candidate's exact judge
+    says Good, whether it does for this one, and whether the cut's comparison matches the heard label.
+    """
+
+    rest_match: np.ndarray
+    cut_good: np.ndarray
+    cut_match: np.ndarray
+
+    @classmethod
+    def replay(cls, targets: np.ndarray, utterances: np.ndarray, spoken: np.ndarray,
+               factorised: np.ndarray) -> CorrectionTerms:
+        """Replay the exact teacher once (arguments as in :func:`correction_loglik`)."""
+        distance = _distances(targets, utterances)
+        good = _goods(distance)
+        rest = np.flatnonzero(~factorised & (spoken != SILENT))
         comparison = np.where(distance[:, rest + 1] > distance[:, rest], BAD, NONE)
-        labels = np.where(good[:, rest], GOOD, comparison)
-        total += np.where(labels == spoken[rest][None, :], right, wrong).sum(axis=1)
-    cuts = np.flatnonzero(factorised & good.any(axis=0))
-    if len(cuts):
-        comparison = np.where(distance[:, cuts + 1] > distance[:, cuts], BAD, NONE)
-        cut_term = np.where(comparison == spoken[cuts][None, :], right, wrong)
-        total += np.where(good[:, cuts], wrong - cut_term, 0.0).sum(axis=1)
-    return total
+        rest_match = np.where(good[:, rest], GOOD, comparison) == spoken[rest][None, :]
+        cuts = np.flatnonzero(factorised & good.any(axis=0))
+        cut_match = np.where(distance[:, cuts + 1] > distance[:, cuts], BAD, NONE) == spoken[cuts][None, :]
+        return cls(rest_match, good[:, cuts], cut_match)
+
+    def loglik(self, right: np.ndarray | float, wrong: np.ndarray | float) -> np.ndarray:
+        """(K,) the correction log-likelihood with ``right = log(1 - e)`` and ``wrong = log(e / 2)``
+        (scalars, or (K, 1) for one error rate per candidate)."""
+        total = np.zeros(len(self.rest_match))
+        if self.rest_match.shape[1]:
+            total += np.where(self.rest_match, right, wrong).sum(axis=1)
+        if self.cut_good.shape[1]:
+            # a true Good on a cut: the counted comparison term gives way to a replaced label
+            total += np.where(self.cut_good, wrong - np.where(self.cut_match, right, wrong), 0.0).sum(axis=1)
+        return total

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from babbler.learners.bisection.replay import BAD, GOOD, NONE, SILENT, correction_loglik, true_labels
+from babbler.learners.bisection.replay import BAD, GOOD, NONE, SILENT, CorrectionTerms, true_labels
 
 # 2^dim corners are enumerated and replayed at every step: beyond this many dimensions the search is not
 # offered. Measured on pilot runs 10000-10099 at d = 10, 0 % error, with the search allowed there: random
@@ -98,9 +98,8 @@ def vertex_log_correction(vertices: np.ndarray, vertex_atoms: np.ndarray, errors
     with np.errstate(divide="ignore"):
         log_prior = np.where(vertices[:, :, None] == 0.0, np.log(vertex_atoms)[None],
                              np.log1p(-vertex_atoms)[None]).sum(axis=1)                       # (V, n_e)
-    n_e = len(errors)
-    log_g = correction_loglik(np.repeat(vertices, n_e, axis=0), np.tile(errors, len(vertices)), utterances,
-                              spoken, factorised).reshape(len(vertices), n_e)
+    terms = CorrectionTerms.replay(vertices, utterances, spoken, factorised)       # one replay for every e
+    log_g = np.stack([terms.loglik(np.log1p(-e), np.log(e / 2.0)) for e in errors], axis=1)
     total = log_prior + log_g
     top = total.max(axis=0)
     return top + np.log(np.exp(total - top).sum(axis=0))
