@@ -19,7 +19,7 @@ Design (measured under ST-1; see ``babbler bench table61`` and the notes in ``re
   why a robot's brain keeps only the first three and uses its babbling prior instead
   (:mod:`babbler.brain.babbling`). Measured without the central model and corner search
   in ``results/README.md``.
-- **Corner search.** While the vertex model holds at least ``corner_threshold`` of the
+- **Corner search.** While the vertex model holds more than ``corner_threshold`` of the
   weight (until it drops below ``corner_exit`` times that; to restart, it needs 0.5), the
   learner utters the
   corner whose answer tells most about which corner is the target, from the exact replay
@@ -70,8 +70,12 @@ face_atom : float in [0, 0.49], default 0.2
     Mass on each face of a coordinate under the "faces" model.
 model_prior : (interior, faces, vertex[, central]), default (0.2, 0.1, 0.3, 0.4)
     Prior weights of the placement models; three weights leave the central model out.
-central_window : float in (0, 0.5), default 0.15
-    Half-width of the central model's window around 0.5.
+central_window : float in (0, 0.5), default 0.1
+    Half-width of the central model's window around 0.5: the half-width of ST-1's center
+    cube (``st1.md``), as the vertex model is its boundary placement. A wider window (0.15,
+    the default before) hedges against centred targets spread wider, but at d = 5, 25 %
+    error it cost 4-7 steps in center worlds on pilots (below), and the other cells moved
+    within noise.
 central_mass : float in (2 · central_window, 1), default 0.85
     Share of the central model's density inside its window.
 probe_threshold : float in (0, 1], default 0.3
@@ -100,10 +104,21 @@ prior_width : float in (0, 0.5], (dim,) such floats, or None, default None
 prior_mass : float in (0, 1), default 0.8
     See ``prior_width``.
 corner_threshold : float in (0, 1] or None, default 0.3
-    Search the corners while the vertex model's weight is at least this (None: never).
-corner_exit : float in [0, 1], default 0.25
+    Search the corners while the vertex model's weight is above this (None: never); strictly
+    above, so that a prior weight equal to it (the default's 0.3) waits for evidence.
+corner_exit : float in [0, 1], default 0.1
     Once searching, stop when the weight falls below ``corner_exit · corner_threshold``
-    (a few noisy answers must not toggle the search).
+    (a few noisy answers must not toggle the search). Since the vertex model's weight is
+    exact (no Monte-Carlo swings), what ends a search in a vertex world is a run of wrong
+    labels, and leaving then is costly: the re-entry needs a weight of 0.5, which cuts
+    rebuild slowly (pilot d = 5, 25 %, boundary: the slowest runs left once and spent
+    25-50 cuts before coming back).
+
+    Pilots for (central_window, corner_exit), d = 5, 25 % error, 300 runs, mean steps
+    center / boundary:
+    runs 10000-10299 (where they were chosen): (0.15, 0.25) 57.9 / 9.7, (0.1, 0.25)
+    53.6 / 9.6, (0.1, 0.1) 54.3 / 8.9; runs 10300-10599 (held out): (0.15, 0.25) 59.6 /
+    9.3, (0.1, 0.1) 52.7 / 8.4.
 open_at_middle : bool, default True
     Utter the box's middle first (only without a repair and with the central model).
 home_every : int >= 1 or None, default None
@@ -164,6 +179,8 @@ _SHRINKS = (0.5, 0.25)
 # After the corner search has ended once, the vertex model needs this weight to restart it (noisy weight
 # estimates hovering near corner_threshold would otherwise toggle it, each time far from the estimate).
 _REENTRY = 0.5
+# Model weights are normalised float sums: a prior weight equal to corner_threshold must not enter by rounding.
+_WEIGHT_TOLERANCE = 1e-9
 
 
 def _check(name: str, value: float, low: float, high: float, low_open: bool = False) -> float:
@@ -184,11 +201,11 @@ class DefaultLearner(Learner):
                  errors: tuple[float, ...] = (0.01, 0.05, 0.1, 0.17, 0.25, 0.33, 0.45),
                  error_prior: tuple[float, ...] = (4, 3, 2, 1.5, 1, 1, 1),
                  face_atom: float = 0.2, model_prior: tuple[float, ...] = (0.2, 0.1, 0.3, 0.4),
-                 central_window: float = 0.15, central_mass: float = 0.85,
+                 central_window: float = 0.1, central_mass: float = 0.85,
                  probe_threshold: float = 0.3, min_step: float = 0.5, step_gain: float = 3.0,
                  draws_per_error: int = 20, refresh_every: int = 5, gate: float = 0.5,
                  max_history: int = 600, prior_width: float | tuple[float, ...] | None = None,
-                 prior_mass: float = 0.8, corner_threshold: float | None = 0.3, corner_exit: float = 0.25,
+                 prior_mass: float = 0.8, corner_threshold: float | None = 0.3, corner_exit: float = 0.1,
                  home_every: int | None = None, open_at_middle: bool = True) -> None:
         super().__init__(dim, start, seed, repair)
         self.errors = tuple(_check("each error rate", e, 0.0, 0.6, low_open=True) for e in errors)
@@ -355,7 +372,7 @@ class DefaultLearner(Learner):
         return move(order[0])
 
     def _corner_query(self, weights: np.ndarray) -> np.ndarray | None:
-        """When the vertex model holds at least ``corner_threshold`` of the weight: the corner whose answer
+        """When the vertex model holds more than ``corner_threshold`` of the weight: the corner whose answer
         tells most about which corner the target is (:mod:`~babbler.learners.bisection.vertices`), from
         the exact replay of the episode for every corner; else None."""
         if self.corners is None or self.history.size > self.max_history:
@@ -367,7 +384,7 @@ class DefaultLearner(Learner):
             level = self.corner_exit * self.corner_threshold
         else:   # once it has left the corners, the vertex model must be likelier to call it back
             level = self.corner_threshold if self.corner_exits == 0 else max(self.corner_threshold, _REENTRY)
-        self.cornering = vertex >= level
+        self.cornering = vertex > level + _WEIGHT_TOLERANCE
         if not self.cornering:
             if was_cornering:
                 self.returning = True

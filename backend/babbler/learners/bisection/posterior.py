@@ -91,7 +91,7 @@ class Hypotheses:
 
     @classmethod
     def standard(cls, errors: tuple[float, ...], error_prior: tuple[float, ...], face_atom: float,
-                 model_prior: tuple[float, ...], central_window: float = 0.15,
+                 model_prior: tuple[float, ...], central_window: float = 0.1,
                  central_mass: float = 0.8) -> Hypotheses:
         """Models (interior, faces with ``face_atom`` on each face, vertex[, central]); ``error_prior`` over
         ``errors``. A fourth ``model_prior`` weight adds the central model: ``central_mass`` of the
