@@ -141,7 +141,15 @@ Known limits (measured; the next designs should start here):
   did not help, nor did forgetting old cuts, nor holding phonation until the formants
   settled (tried, not kept). Escaping needs moves along several controls at once; homing is
   one (measured in :mod:`babbler.brain.babbling`), for the controls that left their windows.
-  Inside the windows the trap remains.
+  Inside the windows the trap remains. A Hooke-Jeeves pattern test (every 10 utterances,
+  E, P, E with P = E + the estimate's net move since the last test, passed as homing is;
+  on a pass each moved control's posterior restarts in a window around P) was tried on
+  pilots and not kept: learner alone, 600 answers, seeds 100-105 x 5 vowels, at 0 % it
+  converged in 16 of 30 episodes against 7 (median last-50 ratio 0.079 against 0.091),
+  but at 25 % in 2 against 7 (0.147 against 0.134: a wrong pass restarts several controls
+  at once), and under an HL-distance teacher it cost 11 % (0 %: 56.7 -> 63.2 answers) and
+  9 % (25 %: 146.0 -> 159.6). Gating it on the estimated error rate (< 0.1) kept 25 %
+  where it was (median 0.134, 5 of 30) but gave less at 0 % (0.085, 13 of 30).
 - **Model weights are noisy after multi-coordinate moves.** The replay correction is a
   Monte-Carlo mean over 20 draws per error rate; once corner queries or probes dominate the
   episode, a model's weight swings with the draws (the vertex model's, before its exact
