@@ -202,6 +202,28 @@ def test_corner_search_runs_on_corners_and_not_with_a_repair():
     assert DefaultLearner(5, draw.start, seed=0, corner_threshold=None).corners is None
 
 
+def test_corner_search_needs_the_vertex_weight_strictly_above_its_threshold():
+    start = np.full(5, 0.3)
+    at_threshold = DefaultLearner(5, start, seed=0, open_at_middle=False)   # vertex prior 0.3 = threshold
+    at_threshold.propose()
+    assert not at_threshold.cornering
+    above = DefaultLearner(5, start, seed=0, open_at_middle=False, model_prior=(0.2, 0.1, 0.4, 0.3))
+    x = above.propose()
+    assert above.cornering and np.all((x == 0.0) | (x == 1.0))
+
+
+def test_corner_search_ends_below_corner_exit_times_its_threshold():
+    learner = DefaultLearner(5, np.full(5, 0.3), seed=0, open_at_middle=False, corner_exit=0.5,
+                             model_prior=(0.2, 0.1, 0.4, 0.3))
+    weights = np.zeros((4, len(learner.errors)))
+    weights[2, 0], weights[0, 0] = 0.16, 0.84                 # above 0.5 x 0.3: the search goes on
+    learner.cornering = True
+    assert learner._corner_query(weights) is not None and learner.cornering
+    weights[2, 0], weights[0, 0] = 0.14, 0.86                 # below: it ends, and the estimate comes next
+    assert learner._corner_query(weights) is None
+    assert not learner.cornering and learner.returning and learner.corner_exits == 1
+
+
 def test_restore_mid_corner_search_continues_identically(tmp_path):
     draw = draw_episode(1, 5, "boundary")
     original = learners.create("default", dim=5, start=draw.start, seed=draw.learner_seed)
