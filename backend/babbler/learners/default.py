@@ -173,7 +173,8 @@ from babbler.learners.bisection.belief import Belief, corrected_belief, correcte
 from babbler.learners.bisection.cuts import reachable_cuts, variance_reduction
 from babbler.learners.bisection.history import History
 from babbler.learners.bisection.homing import HomingTest
-from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses, Marginals
+from babbler.learners.bisection.posterior import (CENTRAL_MASS, CENTRAL_WINDOW, FactorisedPosterior, Hypotheses,
+                                                  Marginals)
 from babbler.learners.bisection.vertices import MAX_DIM as CORNER_MAX_DIM
 from babbler.learners.bisection.vertices import best_corner_query, corner_belief, corners
 
@@ -209,7 +210,7 @@ class DefaultLearner(Learner):
                  errors: tuple[float, ...] = (0.01, 0.05, 0.1, 0.17, 0.25, 0.33, 0.45),
                  error_prior: tuple[float, ...] = (4, 3, 2, 1.5, 1, 1, 1),
                  face_atom: float = 0.2, model_prior: tuple[float, ...] = (0.2, 0.1, 0.3, 0.4),
-                 central_window: float = 0.1, central_mass: float = 0.85,
+                 central_window: float = CENTRAL_WINDOW, central_mass: float = CENTRAL_MASS,
                  probe_threshold: float = 0.3, min_step: float = 0.5, step_gain: float = 3.0,
                  draws_per_error: int = 20, refresh_every: int = 5, gate: float = 0.5,
                  max_history: int = 600, prior_width: float | tuple[float, ...] | None = None,

@@ -35,6 +35,9 @@ import numpy as np
 
 _MIN_GAP = 1e-12
 _MAX_SEGMENTS = 256
+# The central placement model's defaults (the default learner's; the reasons are in its docstring).
+CENTRAL_WINDOW = 0.1
+CENTRAL_MASS = 0.85
 
 
 @dataclass(frozen=True)
@@ -91,8 +94,8 @@ class Hypotheses:
 
     @classmethod
     def standard(cls, errors: tuple[float, ...], error_prior: tuple[float, ...], face_atom: float,
-                 model_prior: tuple[float, ...], central_window: float = 0.1,
-                 central_mass: float = 0.8) -> Hypotheses:
+                 model_prior: tuple[float, ...], central_window: float = CENTRAL_WINDOW,
+                 central_mass: float = CENTRAL_MASS) -> Hypotheses:
         """Models (interior, faces with ``face_atom`` on each face, vertex[, central]); ``error_prior`` over
         ``errors``. A fourth ``model_prior`` weight adds the central model: ``central_mass`` of the
         density within ``central_window`` of the box's middle."""
