@@ -51,6 +51,7 @@ import logging
 import time
 from collections import deque
 from collections.abc import Callable
+from functools import partial
 from urllib.parse import urlsplit
 
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
@@ -479,8 +480,14 @@ async def host_socket(websocket: WebSocket) -> None:
     except WebSocketDisconnect:
         pass
     finally:
-        if sender is not None:
-            sender.cancel()
-            await asyncio.gather(sender, return_exceptions=True)
-        await peer.stop()
         hub.close_connection()
+        hub.release(None, peer, partial(_stop_host_view, sender, peer))
+
+
+async def _stop_host_view(sender: asyncio.Task | None, peer: SocketPeer) -> None:
+    """End a closed host socket's snapshot loop and sender, in a task of the hub's
+    (:meth:`~babbler.server.live.hub.LiveHub.release`: the socket's own task may be cancelled meanwhile)."""
+    if sender is not None:
+        sender.cancel()
+        await asyncio.gather(sender, return_exceptions=True)
+    await peer.stop()
