@@ -82,7 +82,10 @@ class BrainConfig:
 
 @dataclass(frozen=True)
 class TickResult:
-    """What one tick did.
+    """What one tick did: the robot's one in-memory tick (the store's row is the other shape).
+
+    :meth:`Brain.tick` fills the brain's part; the tick loop (:mod:`babbler.brain.session`)
+    adds the rest with :func:`dataclasses.replace`.
 
     Attributes:
         tick: tick index (0-based).
@@ -92,6 +95,14 @@ class TickResult:
         action: (10,) unit-box action uttered, or None.
         raw_context: (725,) float32 context before normalisation (ear, mouth) — what the log keeps.
         reason: why the robot was silent ("new context", "own voice", "awaiting reward") or "spoke".
+        time: the loop's clock at the tick (s).
+        audio: (n,) float32 the utterance as rendered, or None (silent, or not rendered in a replay).
+        hl: the action's 10 HL values in physical units (name -> value), or None.
+        prompt: (n,) float32 the teacher's prompt that fills the next second, or None.
+        judgement: what the teacher made of the utterance (a synthetic teacher's
+            :class:`~babbler.teachers.vowel_teachers.Judgement`), or None.
+        rewards: the rewards delivered just before this tick, in order.
+        row: the store's id of the tick's row (None until logged).
     """
 
     tick: int
@@ -101,6 +112,23 @@ class TickResult:
     action: np.ndarray | None
     raw_context: np.ndarray
     reason: str
+    time: float = 0.0
+    audio: np.ndarray | None = None
+    hl: dict[str, float] | None = None
+    prompt: np.ndarray | None = None
+    judgement: Any = None
+    rewards: tuple["RewardOutcome", ...] = ()
+    row: int | None = None
+
+    @property
+    def result(self) -> "TickResult":
+        """The tick itself, so that ``report.result.action`` reads as ``report.action``."""
+        return self
+
+    @property
+    def now(self) -> float:
+        """Same as :attr:`time`."""
+        return self.time
 
 
 @dataclass
@@ -142,12 +170,19 @@ class ResolvedUtterances:
 
 @dataclass(frozen=True)
 class RewardOutcome:
-    """Where a reward went: status is "applied", "late", "duplicate" or "unknown"."""
+    """Where a reward went: status is "applied", "late", "duplicate" or "unknown".
+
+    ``arrival`` is when it arrived (s), ``source`` who gave it and ``reward_id`` its row in
+    the store, once the tick loop has logged it.
+    """
 
     utterance_id: int
     label: str
     status: str
     context_id: int | None = None
+    arrival: float | None = None
+    source: str = ""
+    reward_id: int | None = None
 
 
 @dataclass
@@ -238,13 +273,13 @@ class Brain:
         if waiting is not None:
             self._feedback(waiting.context_id, label)
             self.resolved.add(utterance_id, waiting.context_id)
-            return RewardOutcome(utterance_id, label, "applied", waiting.context_id)
+            return RewardOutcome(utterance_id, label, "applied", waiting.context_id, arrival=now)
         context_id = self.resolved.get(utterance_id)
         if context_id is not None:
             if context_id >= 0:
-                return RewardOutcome(utterance_id, label, "duplicate", context_id)
-            return RewardOutcome(utterance_id, label, "late")
-        return RewardOutcome(utterance_id, label, "unknown")
+                return RewardOutcome(utterance_id, label, "duplicate", context_id, arrival=now)
+            return RewardOutcome(utterance_id, label, "late", arrival=now)
+        return RewardOutcome(utterance_id, label, "unknown", arrival=now)
 
     def expire(self, now: float) -> list[int]:
         """Resolve utterances whose reward window closed before ``now`` as "no reward came"."""

@@ -1,105 +1,85 @@
-"""A teaching session with a synthetic teacher: the robot's ticks on a clock, logged durably.
+"""The robot's one tick loop: a brain, a teacher, one clock, one pacing rule, logged durably.
 
-The session owns the *air*: in each second at most one voice sounds — the robot's own
-utterance (after a tick where it spoke) or the teacher's prompt (whenever the robot was
-silent). At tick ``t`` the brain hears the air of the last second; rewards scheduled for
-times ``<= now`` are delivered before the tick, in arrival order.
+Every teacher — synthetic (:mod:`babbler.teachers.vowel_teachers`) or the person at the
+page (:mod:`babbler.teachers.human`) — is a :class:`~babbler.teachers.port.RobotTeacher`,
+and ``babbler train``, the benchmarks and the live server all drive this same loop.
 
-Clock and pacing:
+One tick at time ``now`` (:meth:`TeachingSession.step`):
+
+1. the teacher's rewards that arrived by ``now`` are delivered, in arrival order
+   (:meth:`Brain.reward`), each committed to the store;
+2. the brain hears the *air* of the last second — the robot's own utterance after a tick
+   where it spoke (when the teacher's ear is on), else the teacher's prompt — and ticks;
+3. an utterance is rendered once and heard by the teacher (``hear``); when the robot was
+   silent, or the teacher's ear is off, the teacher prompts for the coming second;
+4. the tick is committed, and the next tick's time set by the pacing;
+5. every ``checkpoint_every`` ticks a checkpoint (:mod:`.checkpoint`) is written.
+
+Pacing (:class:`Pacing`):
 
 - ``continuous`` (the thesis's fixed ticks): a tick every ``tick_seconds``;
 - ``turn-taking``: after an utterance the robot waits for its reward, at most
-  ``turn_timeout`` seconds, and ticks again as soon as the reward is in (never sooner than
-  the end of its own utterance).
-- ``realtime`` sleeps until each tick's time; otherwise (fast mode, for headless runs and
-  tests) the clock is virtual and nothing waits.
+  ``max(turn_timeout, tick_seconds)``; a reward for that utterance ends the wait at once
+  (a synthetic teacher's arrives ``delay`` after the end of the utterance; the person's
+  when they click). If the tick that follows meets a new context — the robot keeps silent
+  in a situation it never met, and now knows it — it takes its turn with one more tick at
+  once. Otherwise a silent tick is followed by one ``tick_seconds`` later.
 
-Durability: every tick and every reward is committed to the store as it happens, and a
-checkpoint (brain + teacher + session state) is written every ``checkpoint_every`` ticks.
-:meth:`TeachingSession.resume` loads the newest checkpoint and replays the logged ticks
-after it — deterministic recomputation, checked against the log — so a killed process
-loses at most the tick that was in flight.
+Clock (:mod:`.clock`): virtual (it jumps to each due tick: headless runs, tests) or real
+(``Pacing.realtime``, the live server). Every brain call and every log row uses it.
+
+Events. Each tick, each delivered reward (:class:`~babbler.brain.brain.RewardOutcome`),
+each new context (:class:`NewContext`) and each checkpoint (:class:`Checkpointed`) is
+passed to the callables in :attr:`TeachingSession.listeners` as it happens (in the thread
+that runs the loop): the server broadcasts them, the host view's progress
+(:mod:`.progress`) and the metrics read them.
+
+Resume (:meth:`TeachingSession.resume`, the one path for every teacher): the newest
+checkpoint, then the store's events after it in log order. A tick row is ticked again on
+its logged ear and time, the teacher hearing and prompting as it did (so its state and its
+scheduled rewards come out as they were); a reward row is delivered from the log; the
+recomputed context and action are checked against the logged ones (:attr:`mismatches`).
+A killed process loses at most the tick that was in flight.
 """
 
 from __future__ import annotations
 
-import heapq
+import logging
 import math
-import time
-from collections.abc import Iterable, Iterator, MutableMapping
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, MutableMapping
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from babbler.brain.brain import Brain, TickResult
-from babbler.store import Store, TickRecord
-from babbler.teachers.vowel_teachers import Judgement, Teacher
+from babbler.brain.brain import Brain, BrainConfig, RewardOutcome, TickResult
+from babbler.brain.checkpoint import read_checkpoint
+from babbler.brain.clock import RealClock, VirtualClock
+from babbler.brain.context import EAR_DIM
+from babbler.brain.rows import UTTERANCE_ROWS_KEPT, UtteranceRows
+from babbler.store import RewardRow, RewardUndo, Session, Store, TickRecord, TickRow
+from babbler.teachers.human import HumanTeacher
+from babbler.teachers.port import Reward, RobotTeacher, SchedulesRewards, Utterance
+from babbler.teachers.robot import DEFAULT_VOICE_RMS, build_teacher
+from babbler.teachers.vowel_teachers import Prompt
+
+__all__ = ["PACINGS", "UTTERANCE_ROWS_KEPT", "Checkpointed", "NewContext", "Pacing", "TeachingSession",
+           "UtteranceRows"]
+
+log = logging.getLogger(__name__)
 
 PACINGS = ("continuous", "turn-taking")
-UTTERANCE_ROWS_KEPT = 8192  # newest brain-id -> store row entries a session keeps (rewards name recent ones)
-_EMPTY = np.iinfo(np.int64).min
-
-
-class UtteranceRows(MutableMapping[int, int]):
-    """Brain utterance id -> store utterance row id, for the newest ``capacity`` utterances.
-
-    A ring of two preallocated int64 arrays (written through, so resident from the start),
-    slot ``id % capacity``: the brain's ids count up one by one, so a new id overwrites the
-    one ``capacity`` utterances older — the oldest. Memory is fixed (16 bytes an entry) where a
-    dict grew by ~0.1 KB an utterance until it was cut at each checkpoint. Iteration and
-    :meth:`items` go oldest (smallest id) first.
-    """
-
-    def __init__(self, entries: Iterable[tuple[int, int]] = (), capacity: int = UTTERANCE_ROWS_KEPT) -> None:
-        if capacity < 1:
-            raise ValueError(f"capacity must be >= 1, got {capacity}")
-        self._ids = np.full(capacity, _EMPTY, dtype=np.int64)
-        self._rows = np.full(capacity, _EMPTY, dtype=np.int64)
-        for uid, row in entries:
-            self[uid] = row
-
-    def __getitem__(self, uid: int) -> int:
-        slot = int(uid) % len(self._ids)
-        if int(self._ids[slot]) != int(uid) or int(uid) == _EMPTY:
-            raise KeyError(uid)
-        return int(self._rows[slot])
-
-    def __setitem__(self, uid: int, row: int) -> None:
-        slot = int(uid) % len(self._ids)
-        self._ids[slot] = int(uid)
-        self._rows[slot] = int(row)
-
-    def __delitem__(self, uid: int) -> None:
-        self[uid]  # KeyError when absent
-        slot = int(uid) % len(self._ids)
-        self._ids[slot] = self._rows[slot] = _EMPTY
-
-    def _order(self) -> np.ndarray:
-        slots = np.flatnonzero(self._ids != _EMPTY)
-        return slots[np.argsort(self._ids[slots], kind="stable")]
-
-    def __iter__(self) -> Iterator[int]:
-        return iter(self._ids[self._order()].tolist())
-
-    def __len__(self) -> int:
-        return int(np.count_nonzero(self._ids != _EMPTY))
-
-    def items(self) -> list[tuple[int, int]]:  # type: ignore[override]
-        """(utterance id, row) pairs, oldest first (a list: cheap at every checkpoint)."""
-        order = self._order()
-        return list(zip(self._ids[order].tolist(), self._rows[order].tolist()))
 
 
 @dataclass(frozen=True)
 class Pacing:
-    """How ticks follow each other.
+    """How ticks follow each other (see the module docstring).
 
     Attributes:
         mode: "continuous" or "turn-taking".
         tick_seconds: seconds between ticks (0.1 to 5; the thesis used 1).
         turn_timeout: turn-taking only: longest wait for a reward after an utterance (s).
-        realtime: sleep until each tick (False = fast, virtual clock).
+        realtime: a real clock (sleep until each tick) rather than a virtual one.
     """
 
     mode: str = "continuous"
@@ -115,201 +95,432 @@ class Pacing:
         if not (math.isfinite(self.turn_timeout) and self.turn_timeout > 0):
             raise ValueError(f"turn_timeout must be > 0 seconds, got {self.turn_timeout}")
 
-
-@dataclass(frozen=True)
-class DeliveredReward:
-    """A scheduled reward handed to the brain: what it named, when it arrived, where it went."""
-
-    utterance_id: int
-    label: str
-    arrival: float
-    status: str
-    context_id: int | None
+    def to_dict(self) -> dict[str, Any]:
+        """Mode, tick and timeout as plain values (the checkpoint's ``pacing``)."""
+        return {"mode": self.mode, "tick_seconds": self.tick_seconds, "turn_timeout": self.turn_timeout}
 
 
 @dataclass(frozen=True)
-class TickReport:
-    """One tick as seen from outside: the brain's result, the teacher's judgement, the time.
+class NewContext:
+    """Event: tick ``tick`` stored context ``context_id`` as new, at ``time`` (s)."""
 
-    ``rewards`` are the teacher's rewards delivered just before this tick, in order.
-    """
-
-    now: float
-    result: TickResult
-    judgement: Judgement | None
-    utterance_row: int
-    rewards: tuple[DeliveredReward, ...] = ()
+    tick: int
+    context_id: int
+    time: float
 
 
-@dataclass
+@dataclass(frozen=True)
+class Checkpointed:
+    """Event: a checkpoint was committed after ``tick`` ticks, at ``time`` (s)."""
+
+    tick: int
+    time: float
+
+
 class TeachingSession:
-    """Drives a brain with a synthetic teacher, logging to a store.
+    """The tick loop of one robot with one teacher, logging to ``store`` (see the module docstring).
 
-    Use :meth:`start` for a new session or :meth:`resume` after a crash.
-    ``checkpoint_every`` 0 leaves checkpoints to the caller.
+    Parameters
+    ----------
+    brain : Brain
+    teacher : RobotTeacher
+    store : Store
+    robot_id, session_id : int
+        The robot and its running store session.
+    pacing : Pacing
+    checkpoint_every : int
+        Ticks between checkpoints (0: the caller checkpoints).
+    clock : VirtualClock or RealClock, optional
+        By default a virtual clock, or a real one when ``pacing.realtime``.
+    utterance_rows : MutableMapping[int, int], optional
+        Brain utterance id -> store row id so far.
+    teacher_options : dict, optional
+        What ``teacher`` was built with (:func:`~babbler.teachers.robot.build_teacher`), saved
+        in checkpoints.
     """
 
-    brain: Brain
-    teacher: Teacher
-    store: Store
-    robot_id: int
-    session_id: int
-    pacing: Pacing = field(default_factory=Pacing)
-    checkpoint_every: int = 25
-    now: float = 0.0
-    air: np.ndarray | None = None
-    air_is_self: bool = False
-    air_cue: np.ndarray | None = None
-    rewards: list[tuple[float, int, int, str]] = field(default_factory=list)  # heap: (time, seq, utterance, label)
-    reward_seq: int = 0
-    utterance_rows: MutableMapping[int, int] = field(default_factory=UtteranceRows)  # brain id -> store row id
-    replay: list[Any] = field(default_factory=list)  # logged ticks still to recompute (resume)
+    def __init__(self, brain: Brain, teacher: RobotTeacher, store: Store, robot_id: int, session_id: int | None,
+                 pacing: Pacing | None = None, checkpoint_every: int = 25,
+                 clock: VirtualClock | RealClock | None = None,
+                 utterance_rows: MutableMapping[int, int] | None = None,
+                 teacher_options: dict[str, Any] | None = None) -> None:
+        if checkpoint_every < 0:
+            raise ValueError(f"checkpoint_every must be >= 0, got {checkpoint_every}")
+        self.brain = brain
+        self.teacher = teacher
+        self.teacher_options: dict[str, Any] = dict(teacher_options or {})
+        self.store = store
+        self.robot_id = robot_id
+        self.session_id = session_id
+        self.pacing = pacing or Pacing()
+        self.checkpoint_every = checkpoint_every
+        self.clock = clock or (RealClock() if self.pacing.realtime else VirtualClock())
+        self.next_at = self.clock.now()
+        self.latest = self.next_at  # the newest time the loop has seen (s)
+        self.utterance_rows: MutableMapping[int, int] = UtteranceRows() if utterance_rows is None else utterance_rows
+        self.air: np.ndarray | None = None
+        self.air_is_self = False
+        self.air_cue: np.ndarray | None = None
+        self._live_prompt: Any = None  # a prompt read when heard (the microphone), not saved
+        self.awaiting: int | None = None
+        self.turn = False
+        self.ticks_since_checkpoint = 0
+        self.listeners: list[Callable[[Any], None]] = []
+        self.replayed = 0
+        self.mismatches = 0
+        self._replay: TickRow | None = None  # the logged tick being recomputed (resume)
+        self._air_from_teacher()
 
-    # --------------------------------------------------------------- running
-    def step(self) -> TickReport:
-        """Run one tick: deliver due rewards, hear the last second, act, let the teacher react."""
-        if self.pacing.realtime:
-            time.sleep(max(0.0, self.now - self._wall_now()))
-        delivered = self._deliver_due_rewards()
-        ear = self._hear()
-        result = self.brain.tick(ear, self.now, hearing_self=self.air_is_self)
-        judgement = None
-        if result.action is not None:
-            audio = self.brain.body.utter(result.action, seed=result.utterance_id)
-            judgement = self.teacher.judge(result.action, audio, context=result.context_id)
-            self.air, self.air_is_self, self.air_cue = audio, self.teacher.ear_on, None
-            if judgement.label is not None:
-                arrival = self.now + self.brain.body.utterance_seconds + judgement.delay
-                heapq.heappush(self.rewards, (arrival, self.reward_seq, result.utterance_id, judgement.label))
-                self.reward_seq += 1
-        if result.action is None or not self.teacher.ear_on:
-            # With the ear off (stage 1) the robot cannot hear itself: the teacher's cue is
-            # the whole context, shown every tick.
-            prompt = self.teacher.prompt()
-            self.air, self.air_is_self, self.air_cue = prompt.audio, False, prompt.cue
-        row = self._log_tick(result, judgement)
-        if result.utterance_id is not None:
-            self.utterance_rows[result.utterance_id] = row
-        report = TickReport(self.now, result, judgement, row, tuple(delivered))
-        self.now = self._next_tick_time(result)
-        if self.checkpoint_every and self.brain.tick_count % self.checkpoint_every == 0:
-            self.checkpoint()
-        return report
+    @property
+    def now(self) -> float:
+        """When the next tick is due (s)."""
+        return self.next_at
 
-    def _wall_now(self) -> float:
-        if not hasattr(self, "_wall_origin"):
-            self._wall_origin = time.monotonic() - self.now
-        return time.monotonic() - self._wall_origin
+    @now.setter
+    def now(self, value: float) -> None:
+        self.next_at = float(value)
 
-    def _hear(self) -> np.ndarray:
-        """(715,) what the brain hears: rounded to float32, as the log keeps it, so that a replay
-        of the logged contexts (the live server's restore) recomputes the very same ticks."""
+    # --------------------------------------------------------------- ticking
+    def step(self, checkpoint: bool = True) -> TickResult:
+        """Run the tick that is due (waiting for it on a real clock); returns it.
+
+        ``checkpoint`` False leaves a due checkpoint to the caller (:attr:`checkpoint_due`).
+        """
+        now = self.clock.wait_until(self.next_at)
+        return self._tick(now, None, checkpoint)
+
+    def _tick(self, now: float, heard: tuple[np.ndarray, bool] | None, checkpoint: bool) -> TickResult:
+        delivered = () if heard is not None else tuple(self._deliver(self.teacher.rewards(now)))
+        ear, hearing_self = self._hear() if heard is None else heard
+        result = self.brain.tick(ear, now, hearing_self=hearing_self)
         body = self.brain.body
-        if not self.teacher.ear_on:
-            ear = self.air_cue if self.air_cue is not None else body.silence_features
+        ear_on = getattr(self.teacher, "ear_on", True)
+        audio = hl = judgement = prompt_audio = None
+        if result.action is not None:
+            hl = body.hl_values(result.action)
+            if heard is None or self._judges_by_audio():
+                audio = body.utter(result.action, seed=result.utterance_id)
+            judgement = self.teacher.hear(Utterance(result.utterance_id, result.action, audio, body.sample_rate,
+                                                    result.context_id, now))
+            self._set_air(audio, ear_on)
+        if result.action is None or not ear_on:
+            prompt = self.teacher.prompt(now)
+            self._set_air(prompt.audio, False, prompt)
+            prompt_audio = prompt.audio
+        tick = replace(result, time=now, audio=audio, hl=hl, prompt=prompt_audio, judgement=judgement,
+                       rewards=delivered)
+        tick = replace(tick, row=self._log(tick))
+        if tick.utterance_id is not None:
+            self.utterance_rows[tick.utterance_id] = tick.row
+        self.latest = max(self.latest, now)
+        self.next_at = self._next_tick_time(tick)
+        self.ticks_since_checkpoint += 1
+        if tick.is_new_context and tick.context_id is not None:
+            self._emit(NewContext(tick.tick, tick.context_id, now))
+        self._emit(tick)
+        if checkpoint and self.checkpoint_due:
+            self.checkpoint()
+        return tick
+
+    def _judges_by_audio(self) -> bool:
+        """While resuming, render an utterance only for a teacher that hears or judges it."""
+        return getattr(self.teacher, "ear_on", True) or isinstance(self.teacher, SchedulesRewards)
+
+    def _set_air(self, audio: np.ndarray | None, is_self: bool, prompt: Any = None) -> None:
+        self.air, self.air_is_self = audio, is_self
+        fixed = prompt is None or isinstance(prompt, Prompt)
+        self.air_cue = prompt.cue if prompt is not None and fixed else None
+        self._live_prompt = None if fixed else prompt
+
+    def _hear(self) -> tuple[np.ndarray, bool]:
+        """(715,) what the brain hears, and whether it is its own voice. Rounded to float32, as
+        the log keeps it, so that a resume recomputes the very same ticks from the log."""
+        body = self.brain.body
+        if not getattr(self.teacher, "ear_on", True):
+            cue = self._live_prompt.cue if self._live_prompt is not None else self.air_cue
+            ear = body.silence_features if cue is None else cue
         elif self.air is None:
             ear = body.silence_features
         else:
             ear = body.hear(self.air, body.sample_rate)
-        return np.asarray(ear, dtype=np.float32).astype(np.float64)
+        return np.asarray(ear, dtype=np.float32).astype(np.float64), self.air_is_self
 
-    def _deliver_due_rewards(self) -> list[DeliveredReward]:
-        delivered = []
-        while self.rewards and self.rewards[0][0] <= self.now:
-            arrival, _, utterance_id, label = heapq.heappop(self.rewards)
-            outcome = self.brain.reward(utterance_id, label, arrival)
-            delivered.append(DeliveredReward(utterance_id, label, arrival, outcome.status, outcome.context_id))
-            row = self.utterance_rows.get(utterance_id)
-            if row is not None and not any(r.received_at == arrival for r in self.store.rewards_for(row)):
-                self.store.record_reward(row, label, source=self.teacher.name, received_at=arrival,
-                                         applied=outcome.status == "applied",
-                                         note=None if outcome.status == "applied" else outcome.status)
-        return delivered
+    # --------------------------------------------------------------- rewards
+    def deliver(self) -> list[RewardOutcome]:
+        """Deliver the teacher's rewards that have arrived by now (between ticks: the page's)."""
+        return self._deliver(self.teacher.rewards(self.clock.now()))
 
-    def _next_tick_time(self, result: TickResult) -> float:
-        if self.pacing.mode == "continuous" or result.action is None:
-            return self.now + self.pacing.tick_seconds
-        earliest = self.now + max(self.pacing.tick_seconds, self.brain.body.utterance_seconds)
-        latest = self.now + max(self.pacing.turn_timeout, self.pacing.tick_seconds)
-        mine = [t for t, _, uid, _ in self.rewards if uid == result.utterance_id]
-        return min(max(earliest, mine[0]) if mine else latest, latest)
+    def _deliver(self, rewards: Iterable[Reward]) -> list[RewardOutcome]:
+        return [self._apply(reward) for reward in rewards]
 
-    def _log_tick(self, result: TickResult, judgement: Judgement | None) -> int:
+    def _apply(self, reward: Reward) -> RewardOutcome:
+        """Give ``reward`` to the brain and commit it (not while resuming: it is in the log)."""
+        uid, label = reward.utterance_id, reward.label
+        row = self.utterance_rows.get(uid)
+        if row is None:
+            # Not an utterance of this robot's log (never spoken, or too old to be mapped): the brain only
+            # closes its due reward windows. The store keeps the event with raw_utterance_id = -(the id it
+            # named), which no utterance row can have.
+            self.brain.expire(reward.arrival)
+            outcome = RewardOutcome(uid, label, "unknown", arrival=reward.arrival)
+            target, note = -uid, "unknown utterance"
+        else:
+            outcome = self.brain.reward(uid, label, reward.arrival)
+            target, note = row, None if outcome.status == "applied" else outcome.status
+        reward_id = None
+        if self._replay is None and not self.replaying:
+            reward_id = self.store.record_reward(target, label, source=reward.source, received_at=reward.arrival,
+                                                 applied=outcome.status == "applied", note=note,
+                                                 robot_id=self.robot_id)
+        outcome = replace(outcome, source=reward.source, reward_id=reward_id)
+        if outcome.status == "applied" and uid == self.awaiting and self.pacing.mode == "turn-taking":
+            self.awaiting, self.turn = None, True
+            self.next_at = min(self.next_at, reward.arrival)
+        self.latest = max(self.latest, reward.arrival)
+        self._emit(outcome)
+        return outcome
+
+    # ---------------------------------------------------------------- pacing
+    def _next_tick_time(self, tick: TickResult) -> float:
+        pacing, now = self.pacing, tick.time
+        if pacing.mode == "continuous":
+            self.awaiting, self.turn = None, False
+            return now + pacing.tick_seconds
+        if tick.action is not None:
+            self.awaiting, self.turn = tick.utterance_id, False
+            return self._wait_end(tick.utterance_id, now)
+        retake = self.turn and tick.is_new_context
+        self.awaiting, self.turn = None, False
+        return now if retake else now + pacing.tick_seconds
+
+    def _wait_end(self, utterance_id: int, spoken_at: float) -> float:
+        latest = spoken_at + max(self.pacing.turn_timeout, self.pacing.tick_seconds)
+        due = self.teacher.reward_due(utterance_id) if isinstance(self.teacher, SchedulesRewards) else None
+        return latest if due is None else min(max(due, spoken_at), latest)
+
+    def set_pacing(self, pacing: Pacing) -> None:
+        """Change the pacing; the next tick comes at most ``pacing.tick_seconds`` from now.
+
+        Switching to turn-taking while the robot's newest utterance still waits for its reward
+        keeps the robot waiting for that reward (up to the turn timeout from when it was spoken).
+        """
+        now = self.clock.now()
+        self.pacing = pacing
+        self.awaiting, self.turn = None, False
+        self.next_at = min(self.next_at, now + pacing.tick_seconds)
+        if pacing.mode == "turn-taking" and self.brain.outstanding:
+            utterance_id, waiting = next(reversed(self.brain.outstanding.items()))
+            if utterance_id == self.brain.next_utterance_id - 1:
+                self.awaiting = utterance_id
+                self.next_at = self._wait_end(utterance_id, waiting.spoken_at)
+
+    def wake(self) -> None:
+        """The next tick is due now, and no reward is awaited (resume, reconnection, new teacher)."""
+        self.awaiting, self.turn = None, False
+        self.next_at = self.clock.now()
+
+    def set_teacher(self, teacher: RobotTeacher, options: dict[str, Any], session_id: int | None) -> None:
+        """Hand the robot to ``teacher`` (built with ``options``) in store session ``session_id``."""
+        self.teacher, self.teacher_options, self.session_id = teacher, dict(options), session_id
+        self._set_air(None, False)
+        self._air_from_teacher()
+        self.awaiting, self.turn = None, False
+
+    def _air_from_teacher(self) -> None:
+        """A teacher whose prompt is read when heard (the microphone) fills the air from the start."""
+        if getattr(self.teacher, "live_prompt", False) and self._live_prompt is None:
+            self._set_air(None, False, self.teacher.prompt(self.next_at))
+
+    # ------------------------------------------------------------------ log
+    def _log(self, tick: TickResult) -> int:
         """Commit the tick; while resuming, check the recomputed tick against the log instead."""
-        if not self.replay:
-            return self.store.record_tick(self._tick_record(result, judgement))
-        logged = self.replay.pop(0)
-        same_action = (logged.action is None and result.action is None) or (
-            logged.action is not None and result.action is not None and np.array_equal(logged.action, result.action))
-        if logged.tick != result.tick or not same_action:
-            raise RuntimeError(f"resume diverged from the log at tick {logged.tick}: the run is not reproducible")
+        logged = self._replay
+        if logged is None:
+            judgement = tick.judgement
+            return self.store.record_tick(TickRecord(
+                session_id=self.session_id, robot_id=self.robot_id, tick=tick.tick, context_id=tick.context_id,
+                is_new_context=tick.is_new_context, context=tick.raw_context, action=tick.action, hl=tick.hl,
+                teacher=self.teacher.name, target=getattr(judgement, "vowel", None),
+                distance=getattr(judgement, "hl_distance", None), created_at=tick.time))
+        same_action = (logged.action is None and tick.action is None) or (
+            logged.action is not None and tick.action is not None and np.array_equal(logged.action, tick.action))
+        if logged.tick != tick.tick or logged.context_id != tick.context_id or not same_action:
+            self.mismatches += 1
+            log.warning("robot %s: the recomputed tick %s disagrees with the log", self.robot_id, logged.tick)
         return logged.id
 
-    def _tick_record(self, result: TickResult, judgement: Judgement | None) -> TickRecord:
-        body = self.brain.body
-        return TickRecord(
-            session_id=self.session_id,
-            robot_id=self.robot_id,
-            tick=result.tick,
-            context_id=result.context_id,
-            is_new_context=result.is_new_context,
-            context=result.raw_context,
-            action=result.action,
-            hl=None if result.action is None else body.hl_values(result.action),
-            teacher=self.teacher.name,
-            target=judgement.vowel if judgement else None,
-            distance=judgement.hl_distance if judgement else None,
-            created_at=self.now,
-        )
+    def _emit(self, event: Any) -> None:
+        for listener in list(self.listeners):
+            listener(event)
 
     # ----------------------------------------------------------- durability
+    @property
+    def checkpoint_due(self) -> bool:
+        """Whether ``checkpoint_every`` ticks have passed since the last checkpoint."""
+        return bool(self.checkpoint_every) and self.ticks_since_checkpoint >= self.checkpoint_every
+
     def state_dict(self) -> dict[str, Any]:
-        """Session state beyond the brain (clock, air, scheduled rewards), as plain values."""
+        """The loop's state beyond the brain, as plain values (the checkpoint's ``loop``)."""
+        rows = list(self.utterance_rows.items())[-UTTERANCE_ROWS_KEPT:]
         return {
-            "now": self.now,
+            "now": self.next_at,
+            "clock": max(self.latest, self.clock.now()),
             "air": self.air,
             "air_is_self": self.air_is_self,
             "air_cue": self.air_cue,
-            "rewards": [list(entry) for entry in self.rewards],
-            "reward_seq": self.reward_seq,
-            "utterance_rows": [[uid, row] for uid, row in self.utterance_rows.items()],
+            "utterance_rows": [[uid, row] for uid, row in rows],
+            "awaiting": self.awaiting,
+            "turn": self.turn,
+            "session_id": self.session_id,
+            "pacing": self.pacing.to_dict(),
+            "teacher": {"name": self.teacher.name, "options": self.teacher_options,
+                        "state": self.teacher.state_dict()},
         }
 
     def checkpoint(self) -> None:
-        """Write brain, teacher and session state to the store (one transaction)."""
-        self.store.save_checkpoint(self.robot_id, self.brain.tick_count, {
-            "brain": self.brain.state_dict(),
-            "teacher": self.teacher.state_dict(),
-            "session": self.state_dict(),
-            "session_id": self.session_id,
-        })
+        """Commit brain and loop state as one checkpoint (:mod:`.checkpoint`); emits :class:`Checkpointed`."""
+        self.store.save_checkpoint(self.robot_id, self.brain.tick_count,
+                                   {"brain": self.brain.state_dict(), "loop": self.state_dict()})
         self.store.update_robot_stats(self.robot_id, ticks=self.brain.tick_count, contexts=len(self.brain.learners))
+        self.ticks_since_checkpoint = 0
+        self._emit(Checkpointed(self.brain.tick_count, self.latest))
 
-    def _load_session_state(self, state: dict[str, Any]) -> None:
-        self.now = float(state["now"])
-        self.air = state["air"]
-        self.air_is_self = bool(state["air_is_self"])
-        self.air_cue = state["air_cue"]
-        self.rewards = [(float(t), int(s), int(u), str(l)) for t, s, u, l in state["rewards"]]
-        heapq.heapify(self.rewards)
-        self.reward_seq = int(state["reward_seq"])
-        self.utterance_rows = UtteranceRows((int(uid), int(row)) for uid, row in state["utterance_rows"])
+    def _load_state(self, state: dict[str, Any]) -> None:
+        self.next_at = float(state.get("now", state.get("clock", 0.0)) or 0.0)
+        self.latest = float(state.get("clock", self.next_at) or 0.0)
+        self.air = state.get("air")
+        self.air_is_self = bool(state.get("air_is_self", False))
+        self.air_cue = state.get("air_cue")
+        self._live_prompt = None
+        self.utterance_rows = UtteranceRows((int(uid), int(row)) for uid, row in state.get("utterance_rows") or [])
+        awaiting = state.get("awaiting")
+        self.awaiting = None if awaiting is None else int(awaiting)
+        self.turn = bool(state.get("turn", False))
+        self._air_from_teacher()
+
+    @property
+    def replaying(self) -> bool:
+        """Whether the loop is recomputing logged events (:meth:`resume`)."""
+        return self._replaying
+
+    _replaying = False
+
+    # --------------------------------------------------------------- resume
+    @classmethod
+    def resume(cls, store: Store, robot_id: int, *, clock: VirtualClock | RealClock | None = None,
+               checkpoint_every: int = 25, voice_rms: float = DEFAULT_VOICE_RMS) -> "TeachingSession":
+        """Robot ``robot_id`` where its log ends: newest checkpoint, then the events after it.
+
+        A robot without a checkpoint starts newborn and replays its whole log. The teacher is
+        the one the checkpoint (or, for older checkpoints, the store session) names, rebuilt
+        with its saved state; a session that started after the checkpoint gets its teacher
+        built fresh, as it was. See :attr:`replayed`, :attr:`mismatches` and :attr:`latest`.
+
+        Raises
+        ------
+        NotFoundError
+            No such robot.
+        ValueError
+            The checkpoint does not hold a valid brain.
+        """
+        robot = store.get_robot(robot_id)
+        checkpoint = store.latest_checkpoint(robot_id)
+        sessions = {record.id: record for record in store.list_sessions(robot_id)}
+        if checkpoint is None:
+            brain, state, seq = Brain.create(BrainConfig.from_dict(robot.config)), {}, 0
+        else:
+            brain_state, state = read_checkpoint(checkpoint.brain_tree)
+            brain, seq = Brain.from_state_dict(brain_state), checkpoint.seq
+            if seq == 0:
+                # Saved before this robot logged anything (newborn, or imported from a brain file): a map in
+                # it names another database's rows.
+                state = {key: value for key, value in state.items() if key != "utterance_rows"}
+        session_id = state.get("session_id")
+        record = sessions.get(session_id) if isinstance(session_id, int) else None
+        saved = state.get("teacher") if isinstance(state.get("teacher"), dict) else {}
+        name = saved.get("name") or (record.teacher if record else HumanTeacher.name)
+        options = {"seed": brain.config.seed, **(record.config if record else {}), **(saved.get("options") or {})}
+        teacher = _teacher_or_human(name, brain, options, voice_rms)
+        if isinstance(saved.get("state"), dict) and (saved["state"] or not isinstance(teacher, HumanTeacher)):
+            teacher.load_state_dict(saved["state"])
+        pacing = _pacing_of(state.get("pacing"), record)
+        session = cls(brain, teacher, store, robot_id, session_id if isinstance(session_id, int) else None, pacing,
+                      checkpoint_every=checkpoint_every, clock=clock, teacher_options=options)
+        session._load_state(state)
+        session._replay_log(store.events_after(robot_id, seq), sessions, voice_rms)
+        if isinstance(session.clock, VirtualClock):
+            session.clock.wait_until(session.latest)
+        return session
+
+    def _replay_log(self, events: Iterable[Any], sessions: dict[int, Session], voice_rms: float) -> None:
+        self._replaying = True
+        replayed_ticks = 0
+        by_row = {row: uid for uid, row in self.utterance_rows.items()}
+        try:
+            for event in events:
+                self.replayed += 1
+                if isinstance(event, TickRow):
+                    if event.session_id != self.session_id:
+                        self._adopt_session(sessions.get(event.session_id), event, voice_rms)
+                    self._replay = event
+                    try:
+                        ear = event.context[:EAR_DIM].astype(np.float64)
+                        tick = self._tick(event.created_at, (ear, event.context_id is None), checkpoint=False)
+                    finally:
+                        self._replay = None
+                    if tick.utterance_id is not None:
+                        by_row[event.id] = tick.utterance_id
+                    replayed_ticks += 1
+                elif isinstance(event, RewardRow):
+                    self._replay_reward(event, by_row)
+                elif isinstance(event, RewardUndo):
+                    self.latest = max(self.latest, float(event.undone_at))
+        finally:
+            self._replaying = False
+        for waiting in self.brain.outstanding.values():
+            self.latest = max(self.latest, waiting.spoken_at)
+        self.ticks_since_checkpoint = replayed_ticks
+
+    def _replay_reward(self, event: RewardRow, by_row: dict[int, int]) -> None:
+        if isinstance(self.teacher, SchedulesRewards) and event.source == self.teacher.name:
+            self.teacher.rewards(event.received_at)  # what the teacher had scheduled is in the log: taken
+        uid = None if event.utterance_id is None else by_row.get(event.utterance_id)
+        if uid is None:
+            self.brain.expire(event.received_at)
+            self.latest = max(self.latest, float(event.received_at))
+            return
+        outcome = self._apply(Reward(uid, event.label, float(event.received_at), event.source))
+        if (outcome.status == "applied") != event.applied:
+            self.mismatches += 1
+            log.warning("robot %s: the recomputed reward %s disagrees with the log", self.robot_id, event.id)
+
+    def _adopt_session(self, record: Session | None, first: TickRow, voice_rms: float) -> None:
+        """A store session that began after the checkpoint: its teacher as it was built then."""
+        config = record.config if record else {}
+        # A live session's teacher was seeded from the brain's seed and the tick it took over at.
+        options = {"seed": self.brain.config.seed + first.tick, **config}
+        name = record.teacher if record else HumanTeacher.name
+        self.set_teacher(_teacher_or_human(name, self.brain, options, voice_rms), options, first.session_id)
+        self.pacing = _pacing_of(None, record, self.pacing)
 
 
-def resume_session(session: TeachingSession, checkpoint_tree: dict[str, Any], logged_ticks: list[Any]) -> int:
-    """Bring a freshly built ``session`` to where the killed one stopped; returns ticks replayed.
+def _teacher_or_human(name: str, brain: Brain, options: dict[str, Any], voice_rms: float) -> RobotTeacher:
+    """The teacher a session names; the person if it cannot be built (its rewards are in the log)."""
+    try:
+        return build_teacher(name, brain.body, options, voice_rms)
+    except (ValueError, TypeError, KeyError) as error:
+        log.warning("teacher %r could not be rebuilt (%s); the log is replayed without it", name, error)
+        return HumanTeacher(brain.body.silence_features, voice_rms)
 
-    ``checkpoint_tree`` is what :meth:`TeachingSession.checkpoint` saved; ``logged_ticks`` are
-    the store's rows of the ticks logged after it, in order. They are recomputed (the whole
-    run is deterministic) and checked against the log, without writing them again.
-    """
-    session.brain = Brain.from_state_dict(checkpoint_tree["brain"])
-    session.teacher.body = session.brain.body
-    session.teacher.load_state_dict(checkpoint_tree["teacher"])
-    session._load_session_state(checkpoint_tree["session"])
-    session.replay = list(logged_ticks)
-    replayed = 0
-    while session.replay:
-        session.step()
-        replayed += 1
-    return replayed
+
+def _pacing_of(saved: Any, record: Session | None, default: Pacing | None = None) -> Pacing:
+    """The pacing a checkpoint saved, else the one its store session was started with."""
+    candidates = [saved] if isinstance(saved, dict) else []
+    if record is not None:
+        candidates.append({"mode": record.config.get("pacing"), "tick_seconds": record.config.get("tick_seconds")})
+    for values in candidates:
+        try:
+            return Pacing(**{key: value for key, value in values.items() if value is not None})
+        except (TypeError, ValueError):
+            continue
+    return default or Pacing()

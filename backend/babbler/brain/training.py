@@ -23,9 +23,9 @@ from tqdm import tqdm
 
 from babbler.acoustics import measure_formants
 from babbler.brain.brain import Brain, BrainConfig
-from babbler.brain.session import Pacing, TeachingSession, resume_session
+from babbler.brain.session import Pacing, TeachingSession
 from babbler.store import Store
-from babbler.teachers.vowel_teachers import create_teacher
+from babbler.teachers.robot import build_teacher
 
 # The closing distance is the median over this many of a vowel's last answers: one answer's distance carries
 # the rendering's own noise (for the listening teacher 0.19-0.32 cepstral units at the target).
@@ -61,8 +61,9 @@ def open_session(request: TrainingRequest, store: Store) -> TeachingSession:
     """Create the robot, its brain, the teacher and a logged session."""
     config = BrainConfig(learner=request.learner, voice=request.voice, seed=request.seed)
     brain = Brain.create(config)
-    teacher = create_teacher(request.teacher, brain.body, request.vowels, seed=request.seed,
-                             error=request.error, abstain=request.abstain, delay=request.delay)
+    options = {"vowels": list(request.vowels), "seed": request.seed, "error": request.error,
+               "abstain": request.abstain, "delay": request.delay}
+    teacher = build_teacher(request.teacher, brain.body, options)
     robot_id = store.create_robot(request.name or f"{request.teacher}-{request.learner}-{request.seed}",
                                   learner=request.learner, voice=request.voice, config=config.to_dict())
     session_id = store.start_session(robot_id, teacher=request.teacher, config={
@@ -70,29 +71,22 @@ def open_session(request: TrainingRequest, store: Store) -> TeachingSession:
         "delay": request.delay, "pacing": request.pacing, "tick_seconds": request.tick_seconds,
     })
     pacing = Pacing(mode=request.pacing, tick_seconds=request.tick_seconds, realtime=request.realtime)
-    return TeachingSession(brain, teacher, store, robot_id, session_id, pacing)
+    return TeachingSession(brain, teacher, store, robot_id, session_id, pacing, teacher_options=options)
 
 
 def reopen_session(store: Store, robot_id: int) -> TeachingSession:
-    """The robot's newest session, rebuilt from its checkpoint and the ticks logged after it.
+    """The robot's newest session, rebuilt from its checkpoint and the events logged after it.
 
     Raises:
         ValueError: the robot has no session or no checkpoint to resume from.
+        RuntimeError: the recomputed ticks disagree with the log (the run is not reproducible).
     """
-    robot = store.get_robot(robot_id)
-    sessions = store.list_sessions(robot_id)
-    checkpoint = store.latest_checkpoint(robot_id)
-    if not sessions or checkpoint is None:
+    if not store.list_sessions(robot_id) or store.latest_checkpoint(robot_id) is None:
         raise ValueError(f"robot {robot_id} has no session with a checkpoint to resume")
-    record = sessions[-1]
-    config = BrainConfig.from_dict(robot.config)
-    brain = Brain.create(config)
-    teacher = create_teacher(record.teacher, brain.body, tuple(record.config["vowels"]), seed=config.seed,
-                             error=record.config["error"], abstain=record.config["abstain"],
-                             delay=record.config["delay"])
-    pacing = Pacing(mode=record.config["pacing"], tick_seconds=record.config["tick_seconds"])
-    session = TeachingSession(brain, teacher, store, robot_id, record.id, pacing)
-    resume_session(session, checkpoint.brain_tree, list(store.ticks_after(robot_id, checkpoint.tick - 1)))
+    session = TeachingSession.resume(store, robot_id)
+    if session.mismatches:
+        raise RuntimeError(f"resuming robot {robot_id} diverged from its log at {session.mismatches} events: "
+                           "the run is not reproducible")
     return session
 
 

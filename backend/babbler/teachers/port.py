@@ -14,6 +14,16 @@ Two levels, one vocabulary:
 
 Times are seconds on the session's clock. Labels are ``"good"``, ``"none"``, ``"bad"``
 (:data:`babbler.learners.base.LABELS`); ``None`` means no reward came.
+
+Two optional parts a robot teacher may add, read by the loop (:mod:`babbler.brain.session`):
+
+- ``ear_on`` (class attribute, True when absent): False means the robot never hears its own
+  voice under this teacher, and the teacher's prompt is the whole context, asked for every
+  tick (stage 1's cue card; the person's microphone, which the page keeps free of echo);
+- ``live_prompt`` (class attribute, False when absent): True when the teacher's prompt is
+  read only when it is heard (the microphone): the loop puts it in the air from the start;
+- :class:`SchedulesRewards`: a teacher that knows when its reward will arrive says so, so
+  that a turn-taking robot on a virtual clock ticks again when it does.
 """
 
 from __future__ import annotations
@@ -123,8 +133,12 @@ class RobotTeacher(Protocol):
         """What the teacher says in the second starting at ``now`` (None: nothing)."""
         ...
 
-    def hear(self, utterance: Utterance) -> None:
-        """The robot said ``utterance``."""
+    def hear(self, utterance: Utterance) -> Any:
+        """The robot said ``utterance``; returns what the teacher made of it for the log, or None.
+
+        A synthetic teacher returns its judgement (the vowel it wanted, the distance); the
+        person returns None (their reward comes later, from the page).
+        """
         ...
 
     def rewards(self, now: float) -> list[Reward]:
@@ -137,4 +151,13 @@ class RobotTeacher(Protocol):
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
         """Inverse of :meth:`state_dict`."""
+        ...
+
+
+@runtime_checkable
+class SchedulesRewards(Protocol):
+    """A robot teacher that knows, once it has heard an utterance, when its reward arrives."""
+
+    def reward_due(self, utterance_id: int) -> float | None:
+        """Arrival time (s) of the reward scheduled for ``utterance_id``, or None if none is."""
         ...

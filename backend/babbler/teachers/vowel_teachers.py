@@ -14,6 +14,11 @@ All are in-process and deterministic for a seed (thesis §6.1.1):
   between the ear features of the robot's utterance and those of the teacher's reference
   for the vowel (see :func:`listening_distance`); no access to HL parameters.
 
+Each is a :class:`~babbler.teachers.port.RobotTeacher` for the robot's tick loop:
+:meth:`Teacher.prompt`, :meth:`Teacher.hear` (judges, and schedules the spoken label to
+arrive ``delay`` seconds after the end of the utterance), :meth:`Teacher.rewards` and
+:meth:`Teacher.reward_due`; benchmarks may call :meth:`Teacher.judge` directly.
+
 Every teacher takes an ``error`` rate (wrong labels), an ``abstain`` rate (no reward) and a
 ``delay`` (seconds after the end of the utterance at which the reward arrives). Each vowel
 — and, when the caller says which context answered, each (vowel, context) pair — has its
@@ -26,6 +31,7 @@ with the *other* learner's last answer, which is noise to both.
 
 from __future__ import annotations
 
+import heapq
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
@@ -36,6 +42,7 @@ import numpy as np
 from babbler.body import Body
 from babbler.teachers.channel import NoisyChannel
 from babbler.teachers.judge import TriStateJudge
+from babbler.teachers.port import Reward, Utterance
 
 CONVERGENCE_FACTOR = 20.0
 
@@ -123,6 +130,8 @@ class Teacher(ABC):
         self.judges: dict[str, TriStateJudge] = {}
         self.current = 0
         self.awaiting: str | None = None
+        self._scheduled: list[tuple[float, int, int, str]] = []  # heap: (arrival, seq, utterance id, label)
+        self._reward_seq = 0
 
     def _hl_distance(self, action: np.ndarray, vowel: str) -> float:
         return float(np.linalg.norm(np.asarray(action, dtype=np.float64) - self.targets[vowel]))
@@ -132,10 +141,40 @@ class Teacher(ABC):
         """The vowel the teacher is asking for now."""
         return self.vowels[self.current]
 
-    def prompt(self) -> Prompt:
-        """What the teacher says this second (called when the robot is silent)."""
+    def prompt(self, now: float | None = None) -> Prompt:
+        """What the teacher says in the second starting at ``now`` (s), when the robot is silent.
+
+        The prompt depends only on the teacher's state (``now`` is the port's signature).
+        """
         self.awaiting = self.wanted
         return self._prompt(self.wanted)
+
+    def hear(self, utterance: Utterance) -> Judgement:
+        """Judge ``utterance`` (:meth:`judge`) and schedule its label, if any, as a reward.
+
+        The reward arrives ``delay`` seconds after the end of the utterance (which lasts
+        ``body.utterance_seconds`` from ``utterance.time``).
+        """
+        if utterance.audio is None:
+            raise ValueError("a vowel teacher hears the rendered utterance: its audio is missing")
+        judgement = self.judge(utterance.action, utterance.audio, context=utterance.context_id)
+        if judgement.label is not None:
+            arrival = utterance.time + self.body.utterance_seconds + judgement.delay
+            heapq.heappush(self._scheduled, (arrival, self._reward_seq, int(utterance.id), judgement.label))
+            self._reward_seq += 1
+        return judgement
+
+    def rewards(self, now: float) -> list[Reward]:
+        """The scheduled rewards arrived by ``now`` (s), in arrival order; each is returned once."""
+        due = []
+        while self._scheduled and self._scheduled[0][0] <= now:
+            arrival, _, utterance_id, label = heapq.heappop(self._scheduled)
+            due.append(Reward(utterance_id, label, arrival, self.name))
+        return due
+
+    def reward_due(self, utterance_id: int) -> float | None:
+        """Arrival time (s) of the reward scheduled for ``utterance_id``, or None."""
+        return next((t for t, _, uid, _ in self._scheduled if uid == utterance_id), None)
 
     def judge(self, action: np.ndarray, audio: np.ndarray, context: int | None = None) -> Judgement:
         """Judge the robot's utterance ``action`` (10,) / ``audio`` as an answer to the last prompt.
@@ -165,6 +204,8 @@ class Teacher(ABC):
             "judges": {v: j.state_dict() for v, j in self.judges.items()},
             "current": self.current,
             "awaiting": self.awaiting,
+            "scheduled": [list(entry) for entry in self._scheduled],
+            "reward_seq": self._reward_seq,
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -177,6 +218,10 @@ class Teacher(ABC):
             self.judges[key] = judge
         self.current = int(state["current"])
         self.awaiting = state["awaiting"]
+        # A state saved before the teacher kept its own rewards has none (the loop's migration moves them in).
+        self._scheduled = [(float(t), int(s), int(u), str(lbl)) for t, s, u, lbl in state.get("scheduled", [])]
+        heapq.heapify(self._scheduled)
+        self._reward_seq = int(state.get("reward_seq", len(self._scheduled)))
 
     def start_distance(self, vowel: str) -> float:
         """``D0`` of ``vowel`` in this teacher's own metric: the rest posture's distance to the target."""
