@@ -28,7 +28,12 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["read_checkpoint"]
+__all__ = ["checkpoint_tree", "read_checkpoint"]
+
+
+def checkpoint_tree(brain_state: dict[str, Any], loop_state: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The checkpoint tree of a brain state and a loop state ({} for a brain that never ticked in a loop)."""
+    return {"brain": brain_state, "loop": loop_state or {}}
 
 
 def read_checkpoint(tree: Any) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 
 from babbler.brain.brain import Brain, BrainConfig, RewardOutcome, TickResult
-from babbler.brain.checkpoint import read_checkpoint
+from babbler.brain.checkpoint import checkpoint_tree, read_checkpoint
 from babbler.brain.clock import RealClock, VirtualClock
 from babbler.brain.context import EAR_DIM
 from babbler.brain.rows import UTTERANCE_ROWS_KEPT, UtteranceRows
@@ -168,6 +168,7 @@ class TeachingSession:
         self.listeners: list[Callable[[Any], None]] = []
         self.replayed = 0
         self.mismatches = 0
+        self.named_teacher: str | None = None  # the teacher a resumed robot's checkpoint or log named
         self._replay: TickRow | None = None  # the logged tick being recomputed (resume)
         self._air_from_teacher()
 
@@ -380,7 +381,7 @@ class TeachingSession:
     def checkpoint(self) -> None:
         """Commit brain and loop state as one checkpoint (:mod:`.checkpoint`); emits :class:`Checkpointed`."""
         self.store.save_checkpoint(self.robot_id, self.brain.tick_count,
-                                   {"brain": self.brain.state_dict(), "loop": self.state_dict()})
+                                   checkpoint_tree(self.brain.state_dict(), self.state_dict()))
         self.store.update_robot_stats(self.robot_id, ticks=self.brain.tick_count, contexts=len(self.brain.learners))
         self.ticks_since_checkpoint = 0
         self._emit(Checkpointed(self.brain.tick_count, self.latest))
@@ -408,8 +409,11 @@ class TeachingSession:
     # --------------------------------------------------------------- resume
     @classmethod
     def resume(cls, store: Store, robot_id: int, *, clock: VirtualClock | RealClock | None = None,
-               checkpoint_every: int = 25, voice_rms: float = DEFAULT_VOICE_RMS) -> "TeachingSession":
+               checkpoint_every: int = 25, voice_rms: float = DEFAULT_VOICE_RMS,
+               pacing: Pacing | None = None) -> "TeachingSession":
         """Robot ``robot_id`` where its log ends: newest checkpoint, then the events after it.
+
+        ``pacing`` is used when neither the checkpoint nor the store session names one.
 
         A robot without a checkpoint starts newborn and replays its whole log. The teacher is
         the one the checkpoint (or, for older checkpoints, the store session) names, rebuilt
@@ -443,9 +447,10 @@ class TeachingSession:
         teacher = _teacher_or_human(name, brain, options, voice_rms)
         if isinstance(saved.get("state"), dict) and (saved["state"] or not isinstance(teacher, HumanTeacher)):
             teacher.load_state_dict(saved["state"])
-        pacing = _pacing_of(state.get("pacing"), record)
-        session = cls(brain, teacher, store, robot_id, session_id if isinstance(session_id, int) else None, pacing,
+        session = cls(brain, teacher, store, robot_id, session_id if isinstance(session_id, int) else None,
+                      _pacing_of(state.get("pacing"), record, pacing),
                       checkpoint_every=checkpoint_every, clock=clock, teacher_options=options)
+        session.named_teacher = saved.get("name") or (record.teacher if record else None)
         session._load_state(state)
         session._replay_log(store.events_after(robot_id, seq), sessions, voice_rms)
         if isinstance(session.clock, VirtualClock):
@@ -500,6 +505,7 @@ class TeachingSession:
         # A live session's teacher was seeded from the brain's seed and the tick it took over at.
         options = {"seed": self.brain.config.seed + first.tick, **config}
         name = record.teacher if record else HumanTeacher.name
+        self.named_teacher = name
         self.set_teacher(_teacher_or_human(name, self.brain, options, voice_rms), options, first.session_id)
         self.pacing = _pacing_of(None, record, self.pacing)
 

@@ -8,7 +8,7 @@ balance after each tick, and the distance to the target under a synthetic teache
 An open robot's row comes from its live session (in memory, no store access). A robot
 that is not open is read from the store once (:func:`offline_row`: its stats, its reward
 tally, the newest rows of its log) and cached in the hub until it opens again; it does not
-change meanwhile.
+change meanwhile. Both rows' counts and curve are :class:`~babbler.brain.progress.Progress`.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import asyncio
 import time
 from typing import Any
 
+from babbler.brain.progress import Progress
 from babbler.server.ledger import reward_tally
 from babbler.server.live.hub import LiveHub
 from babbler.server.live.session import LiveSession
@@ -25,26 +26,15 @@ from babbler.store import NotFoundError, Robot, Store
 
 __all__ = ["offline_row", "snapshot"]
 
-_VALUES = {"good": 1, "bad": -1}
-
-
 def offline_row(store: Store, robot: Robot, points: int) -> dict[str, Any]:
     """The host view's row of a robot that is not open (blocking: reads the store)."""
     tally = reward_tally(store, robot.id)
     history = store.utterance_history(robot.id, limit=points)
-    curve = []
-    balance = tally.balance
-    for row in reversed(history):
-        curve.append({"tick": row["tick"], "balance": balance, "distance": row["distance"]})
-        balance -= _VALUES.get(row["reward"] or "", 0)
-    curve.reverse()
-    last_distance = next((row["distance"] for row in reversed(history) if row["distance"] is not None), None)
+    progress = Progress.from_log(history, {"good": tally.good, "none": tally.none, "bad": tally.bad}, points)
     return {
         "id": robot.id, "name": robot.name, "learner": robot.learner, "voice": robot.voice,
         "live": False, "pages": 0, "paused": None, "teacher": None,
-        "ticks": robot.ticks, "contexts": robot.contexts,
-        "reward_balance": tally.balance, "rewards": {"good": tally.good, "none": tally.none, "bad": tally.bad},
-        "last_distance": last_distance, "curve": curve,
+        "ticks": robot.ticks, "contexts": robot.contexts, **progress.row(),
     }
 
 

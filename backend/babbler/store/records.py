@@ -135,8 +135,8 @@ class RewardUndo:
 
 
 @dataclass(frozen=True)
-class TickRow:
-    """One logged tick read back: the :class:`TickRecord` fields plus its id, ``seq`` and rewards.
+class TickRow(TickRecord):
+    """One logged tick read back: a :class:`TickRecord` with its id, ``seq`` and rewards.
 
     ``context`` is (725,) float32 and ``action`` (10,) float64 or None, decoded from the
     stored bytes. ``rewards`` are the reward events naming this utterance, in arrival order
@@ -145,19 +145,7 @@ class TickRow:
     """
 
     id: int
-    session_id: int
-    robot_id: int
-    tick: int
     seq: int
-    context_id: int | None
-    is_new_context: bool
-    context: np.ndarray = field(repr=False)
-    action: np.ndarray | None
-    hl: dict[str, float] | None
-    teacher: str
-    target: str | None
-    distance: float | None
-    created_at: float
     rewards: tuple[RewardRow, ...] = field(default=())
 
 

@@ -1,15 +1,18 @@
-"""What the page plots about each utterance: PCA coordinates, formants and a log spectrum.
+"""What the page plots about each utterance: PCA coordinates, formants, a log spectrum, the teacher's aim.
 
 Pure functions and one small class, free of the server, so they are tested on arrays.
 """
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from babbler.acoustics import measure_formants
+from babbler.brain.brain import Brain, TickResult
 
-__all__ = ["SPECTRUM_BINS", "SPECTRUM_TOP_HZ", "ActionPCA", "log_spectrum", "utterance_formants"]
+__all__ = ["SPECTRUM_BINS", "SPECTRUM_TOP_HZ", "ActionPCA", "log_spectrum", "teacher_target", "utterance_formants"]
 
 SPECTRUM_BINS = 128
 SPECTRUM_TOP_HZ = 5512.5  # Nyquist of 11025 Hz
@@ -123,3 +126,20 @@ class ActionPCA:
             return None
         coordinates = self.basis @ (np.asarray(action, dtype=np.float64) - self.mean)
         return [round(float(c), 5) for c in coordinates]
+
+
+def teacher_target(teacher: Any, brain: Brain, tick: TickResult) -> tuple[str | None, np.ndarray | None, float | None]:
+    """What a tick's state shows of the teacher's aim: (vowel, target action (10,), estimate distance).
+
+    The vowel is the one the utterance answered, else the one the teacher is asking for; the
+    estimate is the distance (unit HL box) of the context's learner's best action, after this
+    tick, to the target — what the robot would say now. All None under a teacher without a
+    target (the person at the page). Call it where the brain cannot change meanwhile.
+    """
+    judgement = tick.judgement
+    vowel = judgement.vowel if judgement is not None else getattr(teacher, "awaiting", None)
+    target = None if vowel is None else getattr(teacher, "targets", {}).get(vowel)
+    estimate = None
+    if judgement is not None and target is not None and tick.context_id in brain.learners:
+        estimate = float(np.linalg.norm(brain.best_action(tick.context_id) - target))
+    return vowel, target, estimate

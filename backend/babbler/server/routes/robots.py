@@ -35,7 +35,7 @@ from babbler.server.deps import (
     SettingsDep,
     StoreDep,
 )
-from babbler.server.live import checkpoint_tree
+from babbler.brain.checkpoint import checkpoint_tree
 from babbler.server.live.hub import LiveHub
 from babbler.server.metrics import Metrics
 from babbler.server.models import RobotCreate, RobotCreated, RobotPublic, RobotsPublic, TokenIssued
@@ -99,7 +99,7 @@ def create_robot(body: RobotCreate, store: StoreDep, hub: HubDep, access: Access
         _room_for_one_more(store, settings, metrics)
         robot_id = store.create_robot(body.name, learner=body.learner, voice=body.voice, config=config.to_dict())
         try:
-            store.save_checkpoint(robot_id, 0, checkpoint_tree(brain, {}, {}))
+            store.save_checkpoint(robot_id, 0, checkpoint_tree(brain.state_dict()))
             token = access.issue(robot_id)
         except Exception:
             store.delete_robot(robot_id)
