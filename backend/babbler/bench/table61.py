@@ -175,7 +175,7 @@ def _check_learner(name: str, options: dict[str, Any] | None = None) -> None:
     """Raise UsageError unless ``name`` is registered, its module imports and it takes ``options``."""
     from babbler.cli import UsageError
 
-    if name not in learners.names():
+    if not learners.is_known(name):
         raise UsageError(f"unknown learner {name!r}; choose one of {', '.join(learners.names())}")
     try:
         learners.create(name, dim=2, start=np.full(2, 0.5), seed=0, **(options or {}))

@@ -57,6 +57,11 @@ from typing import Any
 
 from babbler.mouth.hl_space import CONTROLS
 
+# The learner a robot's contexts get when none is named ("default"). PBR, not the project's box default
+# (babbler.learners.DEFAULT): the preference learner has not yet been measured against the robot's
+# own teachers (docs/learning.md), and PBR's babbling prior below is what the robot's results rest on.
+ROBOT_LEARNER = "pbr"
+
 BABBLING_WIDTHS: dict[str, float] = {
     "f0": 0.10, "f1": 0.30, "f2": 0.30, "f3": 0.15, "f4": 0.15,
     "ag": 0.05, "ap": 0.05, "ps": 0.05, "al": 0.05, "an": 0.05,
@@ -64,7 +69,7 @@ BABBLING_WIDTHS: dict[str, float] = {
 BABBLING_MASS = 0.9
 HOME_EVERY = 10  # utterances between homing tests (babbler.learners.bisection.homing), doubling after each failure
 ROBOT_MODEL_PRIOR = (0.4, 0.2, 0.4)  # interior, faces, vertex: the default learner's placement models in a robot
-_LEARNERS_WITH_A_PRIOR = frozenset({"default"})
+_LEARNERS_WITH_A_PRIOR = frozenset({"pbr"})
 
 
 def learner_options(learner: str, babbling: bool) -> dict[str, Any]:

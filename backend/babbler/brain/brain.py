@@ -37,7 +37,7 @@ import numpy as np
 
 from babbler import learners as learner_registry
 from babbler.body import Body
-from babbler.brain.babbling import learner_options
+from babbler.brain.babbling import ROBOT_LEARNER, learner_options
 from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
 from babbler.memory.tree import IHDRTree
 
@@ -50,7 +50,8 @@ class BrainConfig:
     """Settings of one robot's brain.
 
     Attributes:
-        learner: registry name of the per-context learner (``babbler.learners.names()``).
+        learner: registry name of the per-context learner (``babbler.learners.names()``);
+            ``"default"`` is the robot's default, :data:`~babbler.brain.babbling.ROBOT_LEARNER`.
         voice: the robot's voice ("man", "woman", "child").
         seed: master seed; learners are seeded from it and their context id.
         delta: IHDR novelty threshold in normalised-context units (see :mod:`.context`).
@@ -71,13 +72,21 @@ class BrainConfig:
     leaf_cap: int = 200
     babbling: bool = True
 
+    def __post_init__(self) -> None:
+        if self.learner == "default":
+            object.__setattr__(self, "learner", ROBOT_LEARNER)
+
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> "BrainConfig":
-        """Inverse of :meth:`to_dict`; a config saved before ``babbling`` existed had none (False)."""
-        return cls(**{"babbling": False, **values})
+        """Inverse of :meth:`to_dict`; a config saved before ``babbling`` existed had none (False), and
+        one saved with learner ``"default"`` meant PBR (:func:`babbler.learners.resolve_saved`)."""
+        values = {"babbling": False, **values}
+        if isinstance(values.get("learner"), str):
+            values["learner"] = learner_registry.resolve_saved(values["learner"])
+        return cls(**values)
 
 
 @dataclass(frozen=True)
@@ -405,7 +414,7 @@ def validate_brain_tree(state: Any) -> None:
             continue
         if not isinstance(config[key], kind) or (isinstance(config[key], bool) and kind is not bool):
             raise ValueError(f"brain config {key!r} has the wrong type")
-    if config["learner"] not in learner_registry.names():
+    if not learner_registry.is_known(config["learner"]):
         raise ValueError(f"brain config names unknown learner {config['learner']!r}")
     if state["tick_count"] < 0 or state["next_utterance_id"] < 1:
         raise ValueError("brain counters are out of range")

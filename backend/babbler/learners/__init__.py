@@ -3,8 +3,8 @@
 Public entry points (stable, for outside harnesses too)::
 
     from babbler import learners
-    learners.names()                                   # ("dudc", "hcgs", "default", ...)
-    learner = learners.create("default", dim=10, start=x0, seed=0, repair=None)
+    learners.names()                                   # ("preference", "pbr", "dudc", "hcgs", ...)
+    learner = learners.create("default", dim=10, start=x0, seed=0, repair=None)   # the project's default
     x = learner.propose(); learner.feedback("good")    # see babbler.learners.base
     state = learner.state_dict(); same = learners.restore(state)
 
@@ -20,22 +20,44 @@ import numpy as np
 
 from babbler.learners.base import LABELS, Label, Learner, ProtocolError, Repair
 
-__all__ = ["LABELS", "Label", "Learner", "ProtocolError", "Repair", "create", "names", "restore"]
+__all__ = ["DEFAULT", "LABELS", "Label", "Learner", "ProtocolError", "Repair", "create", "is_known", "names", "resolve", "resolve_saved",
+           "restore"]
 
-# registry name -> "module:class"; "default" is the project's own design, the best by `babbler bench table61`.
+# registry name -> "module:class"; the first is the project's default (see DEFAULT).
 _REGISTRY: dict[str, str] = {
-    "default": "babbler.learners.default:DefaultLearner",
+    "preference": "babbler.learners.preference.learner:PreferenceLearner",
+    "pbr": "babbler.learners.pbr:PBRLearner",
     "dudc": "babbler.learners.dudc:DUDC",
     "hcgs": "babbler.learners.hcgs:HCGS",
 }
+DEFAULT = next(iter(_REGISTRY))
+# "default" names the project's default learner when creating one. In a saved state it is the
+# name PBR carried while it was the default, so a state saved then restores as PBR.
+_LEGACY_STATE_NAMES = {"default": "pbr"}
+
+
+def resolve(name: str) -> str:
+    """The registry name ``name`` stands for: ``"default"`` is :data:`DEFAULT`, any other is itself."""
+    return DEFAULT if name == "default" else name
+
+
+def resolve_saved(name: str) -> str:
+    """The registry name a *saved* learner name stands for (``"default"`` saved before PBR was replaced is PBR)."""
+    return _LEGACY_STATE_NAMES.get(name, name)
+
+
+def is_known(name: str) -> bool:
+    """Whether ``name`` is a registry name or ``"default"``."""
+    return resolve(name) in _REGISTRY
 
 
 def names() -> tuple[str, ...]:
-    """Registry names of every learner, ``"default"`` first."""
+    """Registry names of every learner, :data:`DEFAULT` first."""
     return tuple(_REGISTRY)
 
 
 def _learner_class(name: str) -> type[Learner]:
+    name = resolve(name)
     if name not in _REGISTRY:
         raise ValueError(f"unknown learner {name!r}; choose one of {', '.join(_REGISTRY)}")
     module_name, class_name = _REGISTRY[name].split(":")
@@ -59,7 +81,8 @@ def create(
 
 def restore(state: dict[str, Any], repair: Repair | None = None) -> Learner:
     """Rebuild a learner from :meth:`Learner.state_dict`, continuing exactly where it stopped."""
-    cls = _learner_class(str(state.get("name")))
+    state = {**state, "name": resolve_saved(str(state.get("name")))}
+    cls = _learner_class(str(state["name"]))
     learner = cls(dim=int(state["dim"]), start=np.asarray(state["start"]), seed=int(state["seed"]), repair=repair,
                   **state.get("options", {}))
     learner.load_state_dict(state)

@@ -32,7 +32,7 @@ class RobotCreate(BaseModel):
     @field_validator("learner")
     @classmethod
     def _learner(cls, value: str) -> str:
-        if value not in learners.names():
+        if not learners.is_known(value):
             raise ValueError(f"unknown learner {value!r}; choose one of {', '.join(learners.names())}")
         return value
 

@@ -101,22 +101,22 @@ def test_bad_arguments(args, capsys):
 
 
 def test_learner_options_reach_every_episode_and_the_json(tmp_path):
-    """An ablation: the default learner without its corner search changes the boundary cells only
+    """An ablation: PBR without its corner search changes the boundary cells only
     through that option, and the config records it."""
     path = tmp_path / "ablation.json"
-    assert main(["bench", "table61", "--runs", "4", "--dims", "5", "--errors", "0.25", "--placements", "boundary",
-                 "--option", "corner_threshold=null", "--option", "model_prior=[0.4, 0.2, 0.4]",
+    assert main(["bench", "table61", "--learner", "pbr", "--runs", "4", "--dims", "5", "--errors", "0.25",
+                 "--placements", "boundary", "--option", "corner_threshold=null", "--option", "model_prior=[0.4, 0.2, 0.4]",
                  "--no-progress", "--json", str(path)]) == 0
     ablation = json.loads(path.read_text())
     assert ablation["config"]["options"] == {"corner_threshold": None, "model_prior": [0.4, 0.2, 0.4]}
-    expected = [table61.run_episode("default", 5, 0.25, "boundary", run, corner_threshold=None,
+    expected = [table61.run_episode("pbr", 5, 0.25, "boundary", run, corner_threshold=None,
                                     model_prior=[0.4, 0.2, 0.4]).steps for run in range(4)]
     assert ablation["cells"][0]["mean"] == pytest.approx(sum(expected) / 4)
 
 
 @pytest.mark.parametrize("option", ["nosuch=1", "corner_threshold=2"])
 def test_options_the_learner_refuses_are_clear_errors(option, capsys):
-    assert main(["bench", "table61", "--runs", "1", "--no-progress", "--option", option]) == 2
+    assert main(["bench", "table61", "--learner", "pbr", "--runs", "1", "--no-progress", "--option", option]) == 2
     assert "refuses the options" in capsys.readouterr().err
 
 

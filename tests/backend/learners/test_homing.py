@@ -104,16 +104,16 @@ def test_state_round_trip_mid_test_and_bad_states_refused():
 # --- in the default learner ---------------------------------------------------------------------
 
 def _robot_learner(seed=0):
-    options = learner_options("default", babbling=True)
-    return learners.create("default", dim=3, start=START, seed=seed, **{
+    options = learner_options("pbr", babbling=True)
+    return learners.create("pbr", dim=3, start=START, seed=seed, **{
         **options, "prior_width": tuple(WIDTH), "model_prior": (1.0, 0.0, 0.0), "home_every": 4})
 
 
 def test_robots_home_and_homing_needs_a_babbling_prior():
-    assert learner_options("default", babbling=True)["home_every"] == HOME_EVERY
-    assert "home_every" not in learner_options("default", babbling=False)
+    assert learner_options("pbr", babbling=True)["home_every"] == HOME_EVERY
+    assert "home_every" not in learner_options("pbr", babbling=False)
     with pytest.raises(ValueError, match="prior_width"):
-        learners.create("default", dim=3, start=START, seed=0, home_every=5)
+        learners.create("pbr", dim=3, start=START, seed=0, home_every=5)
 
 
 def _push_out(learner, control: int, upwards: bool, answers: int) -> bool:

@@ -13,7 +13,7 @@ from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses
 from babbler.learners.bisection.replay import BAD, GOOD, NONE, correction_loglik, true_labels
 from babbler.learners.bisection.vertices import (CornerBelief, best_corner_query, corner_belief, corners,
                                                  vertex_log_correction)
-from babbler.learners.default import DefaultLearner
+from babbler.learners.pbr import PBRLearner
 from babbler.serialization import load, save
 from babbler.teachers import ST1Teacher, TriStateJudge, draw_episode
 
@@ -88,8 +88,8 @@ def test_three_model_priors_still_work_and_have_no_window():
 
 def test_a_robot_keeps_three_placement_models():
     for babbling in (True, False):
-        options = learner_options("default", babbling)
-        learner = learners.create("default", dim=10, start=np.full(10, 0.5), seed=0, **options)
+        options = learner_options("pbr", babbling)
+        learner = learners.create("pbr", dim=10, start=np.full(10, 0.5), seed=0, **options)
         assert len(learner.model_prior) == 3
 
 
@@ -100,8 +100,8 @@ def test_corners_enumerates_the_box_corners():
     assert v.shape == (8, 3) and len({tuple(row) for row in v}) == 8 and set(np.unique(v)) == {0.0, 1.0}
     with pytest.raises(ValueError):
         corners(9)                     # beyond MAX_DIM = 8
-    assert DefaultLearner(9, np.full(9, 0.2), seed=0).corners is None
-    assert DefaultLearner(8, np.full(8, 0.2), seed=0).corners.shape == (256, 8)
+    assert PBRLearner(9, np.full(9, 0.2), seed=0).corners is None
+    assert PBRLearner(8, np.full(8, 0.2), seed=0).corners.shape == (256, 8)
 
 
 def test_the_vertex_correction_is_the_exact_mean_over_corners():
@@ -130,12 +130,12 @@ def test_the_vertex_correction_is_the_exact_mean_over_corners():
 
 def test_the_opening_utterance_is_the_middle_only_with_the_central_model_and_no_repair():
     start = np.array([0.1, 0.8, 0.3])
-    np.testing.assert_array_equal(DefaultLearner(3, start, seed=0).propose(), [0.5, 0.5, 0.5])
+    np.testing.assert_array_equal(PBRLearner(3, start, seed=0).propose(), [0.5, 0.5, 0.5])
     for options in ({"open_at_middle": False}, {"model_prior": (0.4, 0.2, 0.4)}, {"repair": lambda x: x}):
-        first = DefaultLearner(3, start, seed=0, **options).propose()
+        first = PBRLearner(3, start, seed=0, **options).propose()
         assert not np.allclose(first, 0.5)                     # a cut or a corner, as before
     with pytest.raises(ValueError, match="open_at_middle"):
-        DefaultLearner(3, start, seed=0, open_at_middle="yes")
+        PBRLearner(3, start, seed=0, open_at_middle="yes")
 
 
 def test_corner_belief_replays_the_teacher_exactly():
@@ -189,7 +189,7 @@ def test_corner_query_separates_two_likely_corners_and_its_gain_is_the_mutual_in
 
 def test_corner_search_runs_on_corners_and_not_with_a_repair():
     draw = draw_episode(3, 5, "boundary")
-    learner = DefaultLearner(5, draw.start, seed=0)
+    learner = PBRLearner(5, draw.start, seed=0)
     teacher = ST1Teacher(draw.target, draw.start, 0.0, np.random.default_rng(0))
     seen_corner = False
     for _ in range(12):
@@ -197,23 +197,23 @@ def test_corner_search_runs_on_corners_and_not_with_a_repair():
         seen_corner |= learner.cornering and bool(np.all((x == 0.0) | (x == 1.0)))
         learner.feedback(teacher.respond(x).spoken)
     assert seen_corner
-    repaired = DefaultLearner(5, draw.start, seed=0, repair=lambda x: np.clip(x, 0.0, 1.0))
+    repaired = PBRLearner(5, draw.start, seed=0, repair=lambda x: np.clip(x, 0.0, 1.0))
     assert repaired.corners is None
-    assert DefaultLearner(5, draw.start, seed=0, corner_threshold=None).corners is None
+    assert PBRLearner(5, draw.start, seed=0, corner_threshold=None).corners is None
 
 
 def test_corner_search_needs_the_vertex_weight_strictly_above_its_threshold():
     start = np.full(5, 0.3)
-    at_threshold = DefaultLearner(5, start, seed=0, open_at_middle=False)   # vertex prior 0.3 = threshold
+    at_threshold = PBRLearner(5, start, seed=0, open_at_middle=False)   # vertex prior 0.3 = threshold
     at_threshold.propose()
     assert not at_threshold.cornering
-    above = DefaultLearner(5, start, seed=0, open_at_middle=False, model_prior=(0.2, 0.1, 0.4, 0.3))
+    above = PBRLearner(5, start, seed=0, open_at_middle=False, model_prior=(0.2, 0.1, 0.4, 0.3))
     x = above.propose()
     assert above.cornering and np.all((x == 0.0) | (x == 1.0))
 
 
 def test_corner_search_ends_below_corner_exit_times_its_threshold():
-    learner = DefaultLearner(5, np.full(5, 0.3), seed=0, open_at_middle=False, corner_exit=0.5,
+    learner = PBRLearner(5, np.full(5, 0.3), seed=0, open_at_middle=False, corner_exit=0.5,
                              model_prior=(0.2, 0.1, 0.4, 0.3))
     weights = np.zeros((4, len(learner.errors)))
     weights[2, 0], weights[0, 0] = 0.16, 0.84                 # above 0.5 x 0.3: the search goes on
@@ -226,7 +226,7 @@ def test_corner_search_ends_below_corner_exit_times_its_threshold():
 
 def test_restore_mid_corner_search_continues_identically(tmp_path):
     draw = draw_episode(1, 5, "boundary")
-    original = learners.create("default", dim=5, start=draw.start, seed=draw.learner_seed)
+    original = learners.create("pbr", dim=5, start=draw.start, seed=draw.learner_seed)
     teacher = ST1Teacher(draw.target, draw.start, 0.25, np.random.default_rng(draw.noise_seed))
     for _ in range(15):                                      # into the corner search
         original.feedback(teacher.respond(original.propose()).spoken)

@@ -236,7 +236,7 @@ def _import(store: Store, access: Access, settings: Settings, metrics: Metrics, 
     content = read_brain_file(data, limits)  # raises BrainFileError
     if content.voice not in VOICES:
         raise BrainFileError(f"not a valid brain file: robot.voice {content.voice!r} is not one of {VOICES}")
-    if content.learner not in learners.names():
+    if not learners.is_known(content.learner):
         raise BrainFileError(f"not a valid brain file: robot.learner {content.learner!r} is not a known learner")
     if any(ord(c) < 32 for c in content.name) and name is None:
         raise BrainFileError("not a valid brain file: robot.name has control characters")

@@ -1,4 +1,4 @@
-"""The default learner: noisy probabilistic bisection by one-coordinate moves, plus probes.
+"""PBR, probabilistic bisection by reflection: noisy one-coordinate bisection plus probes (the default learner before the preference learner).
 
 Design (measured under ST-1; see ``babbler bench table61`` and the notes in ``results/``):
 
@@ -200,11 +200,11 @@ def _check(name: str, value: float, low: float, high: float, low_open: bool = Fa
     return value
 
 
-class DefaultLearner(Learner):
+class PBRLearner(Learner):
     """Noisy probabilistic bisection by one-coordinate moves, with replay-calibrated probes and corner
     search (module docstring)."""
 
-    name = "default"
+    name = "pbr"
 
     def __init__(self, dim: int, start: np.ndarray, seed: int, repair: Repair | None = None, *,
                  errors: tuple[float, ...] = (0.01, 0.05, 0.1, 0.17, 0.25, 0.33, 0.45),

@@ -12,7 +12,7 @@ from babbler import learners
 from babbler.learners.bisection.cuts import reachable_cuts, variance_reduction
 from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses
 from babbler.learners.bisection.replay import true_labels
-from babbler.learners.default import DefaultLearner
+from babbler.learners.pbr import PBRLearner
 from babbler.serialization import load, save
 from babbler.teachers import NoisyChannel, ST1Teacher, TriStateJudge, draw_episode, drive
 
@@ -106,7 +106,7 @@ def test_replay_agrees_with_the_teachers_judge():
 
 def test_first_query_moves_one_coordinate_across_the_prior_median():
     start = np.array([0.2, 0.7, 0.9])
-    learner = DefaultLearner(3, start, seed=0, open_at_middle=False)
+    learner = PBRLearner(3, start, seed=0, open_at_middle=False)
     q = learner.propose()
     moved = np.flatnonzero(q != start)
     assert len(moved) == 1
@@ -116,7 +116,7 @@ def test_first_query_moves_one_coordinate_across_the_prior_median():
 
 def test_cut_queries_change_one_coordinate_and_stay_in_the_box():
     draw = draw_episode(0, 5, "random")
-    learner = DefaultLearner(5, draw.start, seed=draw.learner_seed)
+    learner = PBRLearner(5, draw.start, seed=draw.learner_seed)
     teacher = ST1Teacher(draw.target, draw.start, 0.25, np.random.default_rng(0))
     previous = draw.start
     single = 0
@@ -130,7 +130,7 @@ def test_cut_queries_change_one_coordinate_and_stay_in_the_box():
 
 
 def test_none_label_leaves_the_posterior_unchanged():
-    learner = DefaultLearner(4, np.full(4, 0.3), seed=3)
+    learner = PBRLearner(4, np.full(4, 0.3), seed=3)
     teacher = ST1Teacher(np.full(4, 0.6), np.full(4, 0.3), 0.0, np.random.default_rng(0))
     _teach(learner, teacher, 10)
     before = learner.posterior.state_dict()
@@ -143,7 +143,7 @@ def test_none_label_leaves_the_posterior_unchanged():
 
 
 def test_best_is_inside_the_box():
-    learner = DefaultLearner(3, np.full(3, 0.5), seed=0)
+    learner = PBRLearner(3, np.full(3, 0.5), seed=0)
     teacher = ST1Teacher(np.array([0.1, 0.9, 0.5]), np.full(3, 0.5), 0.0, np.random.default_rng(0))
     _teach(learner, teacher, 30)
     best = learner.best()
@@ -166,7 +166,7 @@ def test_best_is_inside_the_box():
 ])
 def test_option_validation(options, match):
     with pytest.raises(ValueError, match=match):
-        DefaultLearner(2, np.full(2, 0.5), seed=0, **options)
+        PBRLearner(2, np.full(2, 0.5), seed=0, **options)
 
 
 # --- state --------------------------------------------------------------------------------------
@@ -174,7 +174,7 @@ def test_option_validation(options, match):
 @pytest.mark.parametrize("error", [0.0, 0.25])
 def test_restore_mid_episode_continues_identically(tmp_path, error):
     draw = draw_episode(5, 6, "random")
-    original = learners.create("default", dim=6, start=draw.start, seed=draw.learner_seed)
+    original = learners.create("pbr", dim=6, start=draw.start, seed=draw.learner_seed)
     teacher = ST1Teacher(draw.target, draw.start, error, np.random.default_rng(draw.noise_seed))
     _teach(original, teacher, 37)
     path = tmp_path / "learner.babbler"
@@ -194,7 +194,7 @@ def test_history_stops_storing_past_max_history_and_restores_identically():
     """Past ``max_history`` the episode is no longer replayed, so the history only counts: its arrays stay
     at ``max_history`` (+ the start) however long the robot is taught; a restore continues identically."""
     max_history = 30
-    learner = learners.create("default", dim=4, start=np.full(4, 0.5), seed=3, max_history=max_history)
+    learner = learners.create("pbr", dim=4, start=np.full(4, 0.5), seed=3, max_history=max_history)
     labels = np.random.default_rng(5).choice(["good", "none", "bad", None], size=200)
     for label in labels[:120]:
         learner.propose()
@@ -219,8 +219,8 @@ def test_a_bounded_history_proposes_exactly_what_an_unbounded_one_did():
     """Stopping the history at max_history changes no proposal: the arrays past it were never read."""
     from babbler.learners.bisection.history import History
 
-    bounded = learners.create("default", dim=3, start=np.full(3, 0.3), seed=11, max_history=40)
-    unbounded = learners.create("default", dim=3, start=np.full(3, 0.3), seed=11, max_history=40)
+    bounded = learners.create("pbr", dim=3, start=np.full(3, 0.3), seed=11, max_history=40)
+    unbounded = learners.create("pbr", dim=3, start=np.full(3, 0.3), seed=11, max_history=40)
     unbounded.history = History(unbounded.start, limit=None)
     labels = np.random.default_rng(7).choice(["good", "none", "bad", None], size=160)
     for label in labels:
@@ -234,7 +234,7 @@ def test_a_bounded_history_proposes_exactly_what_an_unbounded_one_did():
 def test_an_unbounded_history_state_is_cut_on_restore():
     """A state saved before the history was bounded (every utterance stored) restores to the bound and
     continues as the learner that saved it."""
-    learner = learners.create("default", dim=3, start=np.full(3, 0.4), seed=8, max_history=20)
+    learner = learners.create("pbr", dim=3, start=np.full(3, 0.4), seed=8, max_history=20)
     labels = np.random.default_rng(2).choice(["good", "none", "bad", None], size=90)
     for label in labels[:60]:
         learner.propose()
@@ -255,7 +255,7 @@ def test_an_unbounded_history_state_is_cut_on_restore():
 
 
 def test_restore_with_a_pending_proposal():
-    learner = DefaultLearner(3, np.full(3, 0.2), seed=1)
+    learner = PBRLearner(3, np.full(3, 0.2), seed=1)
     learner.propose()
     learner.feedback("bad")
     pending = learner.propose()
@@ -291,7 +291,7 @@ def test_repair_is_respected_and_the_learner_still_converges(run):
     rng = np.random.default_rng(100 + run)
     target = ordered_repair(rng.random(6))
     start = ordered_repair(rng.random(6))
-    learner = learners.create("default", dim=6, start=start, seed=run, repair=ordered_repair)
+    learner = learners.create("pbr", dim=6, start=start, seed=run, repair=ordered_repair)
     teacher = ST1Teacher(target, start, 0.1, np.random.default_rng(run), abstain=0.1)
     proposals = []
     original_propose = learner.propose
@@ -314,7 +314,7 @@ def _episode_under(distance_factory, run, dim=10, error=0.05, abstain=0.1, cap=3
     rng = np.random.default_rng(run)
     teacher = ST1Teacher(draw.target, draw.start, error, np.random.default_rng(draw.noise_seed), abstain=abstain,
                          distance=distance_factory(rng, dim))
-    learner = learners.create("default", dim=dim, start=draw.start, seed=draw.learner_seed)
+    learner = learners.create("pbr", dim=dim, start=draw.start, seed=draw.learner_seed)
     return drive(learner, teacher, cap)
 
 
@@ -338,7 +338,7 @@ def test_converges_under_a_non_euclidean_abstaining_teacher(distance):
 def test_channel_abstention_alone_does_not_stall():
     draw = draw_episode(1, 5, "center")
     teacher = ST1Teacher(draw.target, draw.start, 0.0, np.random.default_rng(1), abstain=0.5)
-    learner = learners.create("default", dim=5, start=draw.start, seed=1)
+    learner = learners.create("pbr", dim=5, start=draw.start, seed=1)
     assert drive(learner, teacher, cap=2000).converged
 
 
@@ -350,7 +350,7 @@ def test_channel_is_the_teachers():
 
 def test_babbling_prior_puts_its_mass_around_the_start():
     start = np.array([0.3, 0.0, 0.9])
-    learner = DefaultLearner(3, start, seed=0, prior_width=(0.1, 0.2, 0.05), prior_mass=0.8,
+    learner = PBRLearner(3, start, seed=0, prior_width=(0.1, 0.2, 0.05), prior_mass=0.8,
                              model_prior=(0.4, 0.2, 0.4))  # a robot's placement models
     marginals = learner.posterior.marginals()
     lo, hi = np.array([0.2, 0.0, 0.85]), np.array([0.4, 0.2, 0.95])
@@ -368,8 +368,8 @@ def test_babbling_prior_puts_its_mass_around_the_start():
 
 def test_babbling_prior_keeps_the_first_moves_near_the_start():
     start = np.full(10, 0.5)
-    narrow = DefaultLearner(10, start, seed=0, prior_width=0.05, prior_mass=0.9)
-    wide = DefaultLearner(10, start, seed=0, open_at_middle=False)   # the cuts, not the opening
+    narrow = PBRLearner(10, start, seed=0, prior_width=0.05, prior_mass=0.9)
+    wide = PBRLearner(10, start, seed=0, open_at_middle=False)   # the cuts, not the opening
     for learner in (narrow, wide):
         moves, previous = [], start
         for label in ["bad", "none"] * 5:
@@ -382,7 +382,7 @@ def test_babbling_prior_keeps_the_first_moves_near_the_start():
 
 
 def test_babbling_prior_survives_save_and_restore(tmp_path):
-    learner = learners.create("default", dim=4, start=np.full(4, 0.4), seed=2, prior_width=(0.1, 0.1, 0.2, 0.05))
+    learner = learners.create("pbr", dim=4, start=np.full(4, 0.4), seed=2, prior_width=(0.1, 0.1, 0.2, 0.05))
     for label in ("bad", "none", "good", "bad"):
         learner.propose()
         learner.feedback(label)

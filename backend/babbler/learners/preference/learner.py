@@ -1,0 +1,124 @@
+"""The preference learner: the project's default, built to learn from people.
+
+It assumes of its teacher only what a person offers: each label says, more or less reliably,
+whether this utterance sounded closer to what they want than the one before. Everything
+else — how reliable, what None means, how often Good comes — it learns
+(:class:`~.channel.LabelChannel`). Its prior is uniform over the action box: the bounds are the
+only thing the action space states, and any other prior (a centre, faces, corners) would be
+a guess about where teachers put their targets, which the learner has no right to know.
+
+Each round it utters, among candidates drawn around its posterior (:mod:`.particles`), the one
+whose comparison with the previous utterance tells it the most (mutual information between the
+label and the target's side, under the learned channel), as in information-directed dueling
+(Houlsby et al. 2011, "Bayesian active learning by disagreement"; Gonzalez et al. 2017,
+preferential Bayesian optimisation). Candidates are kept within a trust region of the posterior,
+so what it says closes in on the target as the posterior shrinks: a listener hears it improve.
+The candidates are reflections of the previous utterance through the posterior mean along
+directions drawn from the posterior's covariance (an equidistant pair is the most informative
+comparison, and the covariance makes the search rotation-invariant, as in CMA-ES), posterior
+draws, and the mean itself.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from babbler.learners.base import Label, Learner, Repair
+from babbler.learners.preference.channel import LABEL_INDEX
+from babbler.learners.preference.particles import ComparisonPosterior
+
+
+class PreferenceLearner(Learner):
+    """Information-directed comparisons on a particle posterior with a learned label channel.
+
+    Parameters
+    ----------
+    dim, start, seed, repair
+        See :class:`babbler.learners.base.Learner`.
+    particles : int, default 800
+        Posterior particles (cost per round grows linearly).
+    max_comparisons : int, default 400
+        Newest comparisons kept.
+    candidates : int, default 24
+        Reflection candidates per round (as many posterior draws again, plus the mean).
+    trust : float, default 1.5
+        Candidates stay within ``trust`` posterior spreads of the mean.
+    learn_metric : bool, default False
+        Fit the teacher's Mahalanobis metric from its comparisons (:mod:`.metric`). Off by
+        default: under label noise the fit chases the noise (``docs/decisions/preference-learner.md``).
+    tempering : bool, default False
+        Temper the likelihood by the SafeBayes learning rate (:data:`.particles.ETAS`).
+    """
+
+    name = "preference"
+
+    def __init__(self, dim: int, start: np.ndarray, seed: int, repair: Repair | None = None, *,
+                 particles: int = 800, max_comparisons: int = 400, candidates: int = 24,
+                 trust: float = 1.5, learn_metric: bool = False, tempering: bool = False) -> None:
+        super().__init__(dim, start, seed, repair)
+        for option, value, low in (("particles", particles, 50), ("max_comparisons", max_comparisons, 10),
+                                   ("candidates", candidates, 1)):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < low:
+                raise ValueError(f"{option} must be an integer >= {low}, got {value!r}")
+        if not (isinstance(trust, (int, float)) and np.isfinite(trust) and trust > 0):
+            raise ValueError(f"trust must be a number > 0, got {trust!r}")
+        self.n_particles, self.max_comparisons = int(particles), int(max_comparisons)
+        self.n_candidates, self.trust = int(candidates), float(trust)
+        self.rng = np.random.default_rng(self.seed)
+        self.learn_metric, self.tempering = bool(learn_metric), bool(tempering)
+        self.posterior = ComparisonPosterior(self.dim, self.n_particles, self.max_comparisons, self.rng)
+        self.posterior.learn_metric, self.posterior.tempering = self.learn_metric, self.tempering
+        self.previous = self.start.copy()
+
+    def options(self) -> dict[str, Any]:
+        return {"particles": self.n_particles, "max_comparisons": self.max_comparisons,
+                "candidates": self.n_candidates, "trust": self.trust, "learn_metric": self.learn_metric,
+                "tempering": self.tempering}
+
+    # ----------------------------------------------------------- the round
+    def _candidates(self) -> np.ndarray:
+        post = self.posterior
+        mean = post.mean()
+        chol = np.linalg.cholesky(post.covariance() + 1e-12 * np.eye(self.dim))
+        directions = self.rng.standard_normal((self.n_candidates, self.dim)) @ chol.T
+        directions /= np.maximum(np.linalg.norm(directions, axis=1, keepdims=True), 1e-300)
+        lever = (self.previous - mean) @ directions.T
+        reflections = self.previous - 2.0 * lever[:, None] * directions
+        draws = post.points[self.rng.choice(len(post.points), size=self.n_candidates, p=post.weights)]
+        radius = self.trust * max(post.spread(), 1e-12)
+        offsets = np.vstack([reflections, draws]) - mean
+        norms = np.linalg.norm(offsets, axis=1, keepdims=True)
+        near = mean + offsets * np.minimum(1.0, radius / np.maximum(norms, 1e-300))
+        candidates = np.vstack([near, mean])
+        return np.clip(candidates, 0.0, 1.0)
+
+    def _propose(self) -> np.ndarray:
+        candidates = self._candidates()
+        if self.repair is not None:
+            candidates = np.array([np.clip(self.repair(c), 0.0, 1.0) for c in candidates])
+        info = self.posterior.channel.information(self.posterior.bin_shares(candidates, self.previous))
+        distance = self.posterior.expected_distance(candidates)
+        # Most informative first; among near-equals (within 0.01 bit) the one that sounds closest.
+        near_best = info >= info.max() - 0.01
+        return candidates[np.flatnonzero(near_best)[np.argmin(distance[near_best])]]
+
+    def _feedback(self, x: np.ndarray, label: Label) -> None:
+        if label is not None:
+            self.posterior.add(self.previous, x, LABEL_INDEX[label])
+        self.previous = x
+
+    def best(self) -> np.ndarray:
+        mean = self.posterior.mean()
+        return np.clip(self.repair(mean), 0.0, 1.0) if self.repair is not None else np.clip(mean, 0.0, 1.0)
+
+    # ----------------------------------------------------------- persistence
+    def _state(self) -> dict[str, Any]:
+        return {"rng": self.rng.bit_generator.state, "previous": self.previous.copy(),
+                "posterior": self.posterior.state_dict()}
+
+    def _load_state(self, state: dict[str, Any]) -> None:
+        self.rng.bit_generator.state = state["rng"]
+        self.previous = np.asarray(state["previous"], dtype=np.float64)
+        self.posterior.load_state_dict(state["posterior"])

@@ -1,0 +1,292 @@
+"""A particle posterior over where the teacher's wanted point lies, from pairwise comparisons.
+
+Each labelled utterance ``x`` heard after ``p`` is a comparison. For a candidate target ``t``
+it falls in one of three bins by ``delta = |t - p| - |t - x|``: "closer" (``delta > tau``),
+"about the same" (``|delta| <= tau``) or "farther" (``delta < -tau``), where ``tau`` is the
+teacher's just-noticeable difference, unknown and inferred with ``t``. The learned
+:class:`~.channel.LabelChannel` says how likely each label is in each bin, so the posterior over
+``(t, tau)`` is the prior times
+
+    L(t, tau) = prod_k C[bin_k(t, tau), label_k]
+
+The prior is uniform over the box for ``t`` (its bounds are all the learner knows) and
+log-uniform over :data:`TAU_RANGE` for ``tau``. It is held as ``n`` weighted particles; when
+their effective sample size falls below half they are resampled and moved by a few random-walk
+Metropolis sweeps on the exact ``L`` (resample-move, Gilks & Berzuini 2001, JRSS B 63), the
+proposal's covariance taken from the particles themselves. Weights are importance ratios
+``L_now / L_then`` against the likelihood each particle was drawn under, so refitting the
+channel or forgetting an old comparison reweights exactly instead of starting over.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from babbler.learners.preference.channel import BINS, LabelChannel
+from babbler.learners.preference.metric import fit_metric, whitening
+
+_MCMC_SWEEPS = 3
+# Learning rates (likelihood powers) the posterior may take, and the discount of their scores.
+# A teacher is never exactly the model (a person's metric, rule and slips are not the learner's),
+# and a misspecified posterior tempered by eta = 1 grows confident in the wrong place; SafeBayes
+# (Grunwald & van Ommen 2017, Bayesian Analysis 12) picks the eta whose posterior has predicted the
+# labels best so far.
+ETAS = (1.0, 0.7, 0.5, 0.35, 0.25)
+_SCORE_DISCOUNT = 0.99
+_ETA_MARGIN = 3.0
+_METRIC_EVERY = 5          # comparisons between refits of the teacher's metric
+_METRIC_STRENGTH = 0.05    # penalty towards the identity per comparison used (see metric.fit_metric)
+_METRIC_START = 2          # comparisons per dimension before the metric is fitted at all
+_METRIC_MAX_ERROR = 0.1    # the metric is learned only from a teacher whose labels look this reliable
+_METRIC_EVIDENCE = 2.0     # nats of evidence a new metric must gain to replace the old one
+_TARGET_ACCEPT = 0.25
+TAU_RANGE = (1e-3, 0.3)  # box units: from finer than any probe to a third of the box's side
+_LOG_TAU = (float(np.log(TAU_RANGE[0])), float(np.log(TAU_RANGE[1])))
+
+
+class ComparisonPosterior:
+    """Weighted particles over the target in ``[0, 1]^dim`` (and the tie width) and the comparisons behind them.
+
+    Parameters
+    ----------
+    dim : int
+        Dimension of the box.
+    particles : int
+        Number of particles ``n``.
+    max_comparisons : int
+        Comparisons kept (the newest); older ones are forgotten, which also lets a slowly
+        drifting teacher be followed.
+    rng : numpy.random.Generator
+        Drives resampling and the Metropolis moves.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, dim)
+        Target hypotheses.
+    log_tau : ndarray, shape (n,)
+        Each particle's log tie width.
+    weights : ndarray, shape (n,)
+        Normalised importance weights.
+    """
+
+    def __init__(self, dim: int, particles: int, max_comparisons: int, rng: np.random.Generator) -> None:
+        n = int(particles)
+        self.dim = int(dim)
+        self.max_comparisons = int(max_comparisons)
+        self.rng = rng
+        self.channel = LabelChannel()
+        self.points = rng.random((n, self.dim))
+        self.log_tau = rng.uniform(*_LOG_TAU, n)
+        self.base = np.zeros(n)                      # log L each particle was drawn under
+        # Each comparison's p and x, as rows of ``utterances``: one utterance is usually the x of one
+        # comparison and the p of the next, so distances to it are computed once, not twice.
+        self.utterances = np.zeros((0, self.dim))
+        self.earlier = np.zeros(0, dtype=np.intp)    # (k,) row of p
+        self.later = np.zeros(0, dtype=np.intp)      # (k,) row of x
+        self.labels = np.zeros(0, dtype=np.int64)    # (k,) channel columns
+        self.bins = np.zeros((n, 0), dtype=np.intp)  # (n, k): each comparison's bin for each particle
+        self.step_scale = 2.38 / np.sqrt(self.dim + 1)
+        self.learn_metric = True
+        self.tempering = True
+        self.whiten = np.eye(self.dim)               # W: the teacher's distance is |W (a - b)|
+        self.added = 0
+        self.eta = 1.0
+        self.scores = np.zeros(len(ETAS))           # discounted prequential log score per learning rate
+        self.loglik = np.zeros(n)
+        self.weights = np.full(n, 1.0 / n)
+
+    # ------------------------------------------------------------ summaries
+    def mean(self) -> np.ndarray:
+        """(dim,) posterior mean of the target."""
+        return self.weights @ self.points
+
+    def spread(self) -> float:
+        """Posterior RMS distance of the target from the mean (box units)."""
+        centred = self.points - self.mean()
+        return float(np.sqrt(self.weights @ np.einsum("ij,ij->i", centred, centred)))
+
+    def covariance(self) -> np.ndarray:
+        """(dim, dim) weighted covariance of the target particles."""
+        return _covariance(self.points, self.weights)
+
+    def ess(self) -> float:
+        """Effective sample size of the weights."""
+        return float(1.0 / np.sum(self.weights ** 2))
+
+    def bin_shares(self, candidates: np.ndarray, previous: np.ndarray) -> np.ndarray:
+        """(m, 3) posterior probability of each bin for each candidate (m, dim) heard after ``previous`` (dim,)."""
+        deltas = self._distances(self.points, previous[None]) - self._distances(self.points, candidates)  # (n, m)
+        bins = _bins(deltas, self.log_tau)
+        return np.stack([(bins == b).T.astype(np.float64) @ self.weights for b in range(BINS)], axis=1)
+
+    def expected_distance(self, candidates: np.ndarray) -> np.ndarray:
+        """(m,) posterior mean Euclidean distance of each candidate (m, dim) from the target."""
+        return self.weights @ self._distances(self.points, candidates)
+
+    # ------------------------------------------------------------- learning
+    def add(self, previous: np.ndarray, current: np.ndarray, label: int) -> None:
+        """Add the comparison of ``current`` (dim,) heard after ``previous`` (dim,), labelled ``label``."""
+        keep = self.max_comparisons
+        self._append_comparison(previous, current)
+        self.labels = np.append(self.labels, int(label))[-keep:]
+        column = _bins(self._distances(self.points, previous[None]) - self._distances(self.points, current[None]),
+                       self.log_tau)
+        self._score_learning_rates(column[:, 0], int(label))
+        self.bins = np.hstack([self.bins, column])[:, -keep:]
+        self.added += 1
+        if (self.learn_metric and self.added % _METRIC_EVERY == 0 and len(self.labels) >= _METRIC_START * self.dim
+                and self.channel.error_rate() < _METRIC_MAX_ERROR):
+            self._refit_metric()
+        self._refit()
+        if self.ess() < 0.5 * len(self.points):
+            self._resample_move()
+
+    def _score_learning_rates(self, bins: np.ndarray, label: int) -> None:
+        """Score each learning rate by how well its posterior predicted ``label`` (bins (n,)), then take the best."""
+        likelihood = self.channel.table[bins, label]
+        predicted = np.array([self._weights(self.loglik, eta) @ likelihood for eta in ETAS])
+        self.scores = _SCORE_DISCOUNT * self.scores + np.log(np.maximum(predicted, 1e-300))
+        if self.tempering:
+            # The largest learning rate that predicted within _ETA_MARGIN nats of the best: full
+            # Bayes unless the evidence against it is clear.
+            self.eta = ETAS[int(np.flatnonzero(self.scores >= self.scores.max() - _ETA_MARGIN)[0])]
+
+    def _refit(self) -> None:
+        """One EM round for the channel (Dawid & Skene 1979), then the particles' weights under it."""
+        self._reweight()
+        shares = np.stack([self.weights @ (self.bins == b) for b in range(BINS)], axis=1)  # (k, 3)
+        self.channel.fit(self.labels, shares)
+        self._reweight()
+
+    def _loglik(self, bins: np.ndarray) -> np.ndarray:
+        """(n,) log L of particles whose bins (n, k) are given, under the current channel."""
+        k = len(self.labels)
+        table = np.log(self.channel.table)[:, self.labels].ravel()   # bin-major (3 * k,)
+        return table[bins * k + np.arange(k)].sum(axis=1)
+
+    def _weights(self, loglik: np.ndarray, eta: float | None = None) -> np.ndarray:
+        logw = (self.eta if eta is None else eta) * loglik - self.base
+        weights = np.exp(logw - logw.max())
+        return weights / weights.sum()
+
+    def _reweight(self) -> None:
+        self.loglik = self._loglik(self.bins)
+        self.weights = self._weights(self.loglik)
+
+    def _distances(self, points: np.ndarray, others: np.ndarray) -> np.ndarray:
+        """(n, m) distances in the learned metric between points (n, dim) and others (m, dim)."""
+        return _distances(points @ self.whiten.T, others @ self.whiten.T)
+
+    def _bins_of(self, points: np.ndarray, log_tau: np.ndarray) -> np.ndarray:
+        distances = self._distances(points, self.utterances)
+        return _bins(distances[:, self.earlier] - distances[:, self.later], log_tau)
+
+    @property
+    def previous(self) -> np.ndarray:
+        """(k, dim) the earlier utterance of each comparison kept."""
+        return self.utterances[self.earlier]
+
+    @property
+    def current(self) -> np.ndarray:
+        """(k, dim) the later utterance of each comparison kept."""
+        return self.utterances[self.later]
+
+    def _append_comparison(self, previous: np.ndarray, current: np.ndarray) -> None:
+        rows = [self.utterances]
+        if not (len(self.utterances) and np.array_equal(self.utterances[-1], previous)):
+            rows.append(previous[None])
+        rows.append(current[None])
+        self.utterances = np.vstack(rows)
+        self.earlier = np.append(self.earlier, len(self.utterances) - 2)
+        self.later = np.append(self.later, len(self.utterances) - 1)
+        if len(self.earlier) > self.max_comparisons:
+            self.earlier, self.later = self.earlier[1:], self.later[1:]
+            first = int(self.earlier[0])
+            self.utterances = self.utterances[first:]
+            self.earlier, self.later = self.earlier - first, self.later - first
+
+    def _refit_metric(self) -> None:
+        """Refit the teacher's metric at the posterior mean (metric.fit_metric) and re-bin every particle."""
+        odds = np.log(self.channel.table[0] / self.channel.table[2])       # per label column
+        signs = np.where(odds > np.log(2.0), 1, np.where(odds < -np.log(2.0), -1, 0))[self.labels]
+        metric = fit_metric(self.mean(), self.previous, self.current, signs,
+                            _METRIC_STRENGTH * np.count_nonzero(signs) + 1.0)
+        # Keep it only if the data find it more likely (an importance estimate of the evidence
+        # ratio over the whole posterior, not just at the mean the metric was fitted at).
+        old_whiten, old_bins = self.whiten, self.bins
+        self.whiten = whitening(metric)
+        self.bins = self._bins_of(self.points, self.log_tau)
+        gain = self._loglik(self.bins) - self._loglik(old_bins)
+        weights = self._weights(self._loglik(old_bins))
+        if np.log(weights @ np.exp(gain - gain.max())) + gain.max() <= _METRIC_EVIDENCE:
+            self.whiten, self.bins = old_whiten, old_bins
+
+    def _resample_move(self) -> None:
+        n = len(self.points)
+        positions = (self.rng.random() + np.arange(n)) / n
+        picks = np.minimum(np.searchsorted(np.cumsum(self.weights), positions), n - 1)
+        joint = np.column_stack([self.points, self.log_tau])
+        chol = np.linalg.cholesky(_covariance(joint, self.weights) + 1e-12 * np.eye(self.dim + 1))
+        joint, bins, loglik = joint[picks], self.bins[picks], self.loglik[picks]
+        for _ in range(_MCMC_SWEEPS):
+            proposal = joint + self.step_scale * self.rng.standard_normal((n, self.dim + 1)) @ chol.T
+            inside = (np.all((proposal[:, :-1] >= 0.0) & (proposal[:, :-1] <= 1.0), axis=1)
+                      & (proposal[:, -1] >= _LOG_TAU[0]) & (proposal[:, -1] <= _LOG_TAU[1]))
+            new_bins = self._bins_of(proposal[:, :-1], proposal[:, -1])
+            new_loglik = self._loglik(new_bins)
+            accept = inside & (np.log(self.rng.random(n)) < self.eta * (new_loglik - loglik))
+            joint[accept], bins[accept], loglik[accept] = proposal[accept], new_bins[accept], new_loglik[accept]
+            # Robbins-Monro nudge of the step towards the acceptance rate that mixes best.
+            self.step_scale *= float(np.exp(0.5 * (accept.mean() - _TARGET_ACCEPT)))
+        self.points, self.log_tau = joint[:, :-1].copy(), joint[:, -1].copy()
+        self.bins, self.loglik, self.base = bins, loglik, self.eta * loglik
+        self.weights = np.full(n, 1.0 / n)
+
+    # ---------------------------------------------------------- persistence
+    def state_dict(self) -> dict[str, Any]:
+        """Plain values (arrays included) that :meth:`load_state_dict` restores exactly."""
+        return {
+            "points": self.points.copy(), "log_tau": self.log_tau.copy(), "base": self.base.copy(),
+            "utterances": self.utterances.copy(), "earlier": self.earlier.copy(), "later": self.later.copy(),
+            "labels": self.labels.copy(),
+            "table": self.channel.table.copy(), "step_scale": self.step_scale, "whiten": self.whiten.copy(),
+            "added": self.added, "eta": self.eta, "scores": self.scores.copy(),
+        }
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Inverse of :meth:`state_dict` (the RNG is restored by the owner)."""
+        self.points = np.asarray(state["points"], dtype=np.float64)
+        self.log_tau = np.asarray(state["log_tau"], dtype=np.float64)
+        self.base = np.asarray(state["base"], dtype=np.float64)
+        self.utterances = np.asarray(state["utterances"], dtype=np.float64).reshape(-1, self.dim)
+        self.earlier = np.asarray(state["earlier"], dtype=np.intp)
+        self.later = np.asarray(state["later"], dtype=np.intp)
+        self.labels = np.asarray(state["labels"], dtype=np.int64)
+        self.channel.table = np.asarray(state["table"], dtype=np.float64)
+        self.step_scale = float(state["step_scale"])
+        self.whiten = np.asarray(state["whiten"], dtype=np.float64).reshape(self.dim, self.dim)
+        self.added = int(state["added"])
+        self.eta = float(state["eta"])
+        self.scores = np.asarray(state["scores"], dtype=np.float64)
+        self.bins = self._bins_of(self.points, self.log_tau)
+        self._reweight()
+
+
+def _distances(points: np.ndarray, others: np.ndarray) -> np.ndarray:
+    """(n, m) Euclidean distances between ``points`` (n, dim) and ``others`` (m, dim)."""
+    squared = (np.einsum("ij,ij->i", points, points)[:, None] - 2.0 * points @ others.T
+               + np.einsum("ij,ij->i", others, others)[None, :])
+    return np.sqrt(np.maximum(squared, 0.0))
+
+
+def _bins(deltas: np.ndarray, log_tau: np.ndarray) -> np.ndarray:
+    """(n, k) bin index: 0 closer, 1 about the same, 2 farther, for deltas (n, k) and log tie widths (n,)."""
+    tau = np.exp(log_tau)[:, None]
+    return (deltas < tau).astype(np.intp) + (deltas < -tau)
+
+
+def _covariance(points: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    centred = points - weights @ points
+    return (centred * weights[:, None]).T @ centred
