@@ -20,7 +20,55 @@ import math
 from typing import Any
 
 
-class TriStateJudge:
+def check_distance(name: str, value: float) -> float:
+    """``value`` as a float; ValueError unless it is finite and >= 0."""
+    value = float(value)
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+    return value
+
+
+class ThreeWayRule:
+    """The shape of every tri-state rule: Good if :meth:`_praises`, else Bad if ``D > prev + threshold``, else None.
+
+    ``prev <- D`` after every label. Subclasses define :meth:`_praises` (which may update
+    their own standard) and list their plain state in ``_FIELDS`` (name -> type).
+    """
+
+    _FIELDS: dict[str, type] = {"prev": float, "goods": int}
+    threshold = 0.0
+
+    def __init__(self, initial_distance: float) -> None:
+        self.prev = check_distance("initial_distance", initial_distance)
+        self.goods = 0
+
+    def _praises(self, distance: float) -> bool:
+        raise NotImplementedError
+
+    def judge(self, distance: float) -> str:
+        """The true label of an utterance at ``distance`` (same metric as ``D0``); updates the state."""
+        distance = check_distance("distance", distance)
+        if self._praises(distance):
+            label = "good"
+            self.goods += 1
+        elif distance > self.prev + self.threshold:
+            label = "bad"
+        else:
+            label = "none"
+        self.prev = distance
+        return label
+
+    def state_dict(self) -> dict[str, Any]:
+        """Plain-value state: the fields named in ``_FIELDS``."""
+        return {name: getattr(self, name) for name in self._FIELDS}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Inverse of :meth:`state_dict`."""
+        for name, kind in self._FIELDS.items():
+            setattr(self, name, kind(state[name]))
+
+
+class TriStateJudge(ThreeWayRule):
     """Exact Good/Bad/None judge with ST-1's bar/prev state.
 
     Parameters
@@ -38,36 +86,14 @@ class TriStateJudge:
         Number of Good labels given so far.
     """
 
+    _FIELDS = {"bar": float, "prev": float, "goods": int}
+
     def __init__(self, initial_distance: float) -> None:
-        initial_distance = float(initial_distance)
-        if not math.isfinite(initial_distance) or initial_distance < 0:
-            raise ValueError(f"initial_distance must be a finite number >= 0, got {initial_distance!r}")
-        self.bar = initial_distance / 2.0
-        self.prev = initial_distance
-        self.goods = 0
+        super().__init__(initial_distance)
+        self.bar = self.prev / 2.0
 
-    def judge(self, distance: float) -> str:
-        """The true label of an utterance at ``distance`` (same metric as ``D0``); updates the state."""
-        distance = float(distance)
-        if not math.isfinite(distance) or distance < 0:
-            raise ValueError(f"distance must be a finite number >= 0, got {distance!r}")
+    def _praises(self, distance: float) -> bool:
         if distance <= self.bar:
-            label = "good"
             self.bar /= 2.0
-            self.goods += 1
-        elif distance > self.prev:
-            label = "bad"
-        else:
-            label = "none"
-        self.prev = distance
-        return label
-
-    def state_dict(self) -> dict[str, Any]:
-        """Plain-value state: ``{"bar", "prev", "goods"}``."""
-        return {"bar": self.bar, "prev": self.prev, "goods": self.goods}
-
-    def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Inverse of :meth:`state_dict`."""
-        self.bar = float(state["bar"])
-        self.prev = float(state["prev"])
-        self.goods = int(state["goods"])
+            return True
+        return False
