@@ -138,26 +138,45 @@ def _listener(target, rng, options):
 @dataclass(frozen=True)
 class _Entry:
     percept: Callable[[np.ndarray, np.random.Generator, dict[str, Any]], tuple[Any, BoxVoice | None]]
+    percept_options: tuple[str, ...] = ()
     rule: str = "st1"
     defaults: dict[str, Any] = field(default_factory=dict)
 
 
 _REGISTRY: dict[str, _Entry] = {
     "st1": _Entry(_euclidean),
-    "comparative": _Entry(_euclidean, "comparative", {"jnd": DEFAULT_JND}),
-    "rotated": _Entry(_rotated),
-    "anisotropic": _Entry(_anisotropic),
-    "listener": _Entry(_listener),
-    "best_so_far": _Entry(_euclidean, "best_so_far", {"jnd": DEFAULT_JND}),
-    "drifting": _Entry(_drifting),
+    "comparative": _Entry(_euclidean, rule="comparative", defaults={"jnd": DEFAULT_JND}),
+    "rotated": _Entry(_rotated, ("condition",)),
+    "anisotropic": _Entry(_anisotropic, ("condition", "weights")),
+    "listener": _Entry(_listener, ("voice", "weights")),
+    "best_so_far": _Entry(_euclidean, rule="best_so_far", defaults={"jnd": DEFAULT_JND}),
+    "drifting": _Entry(_drifting, ("rate",)),
     "silent": _Entry(_euclidean, defaults={"abstain": 0.3}),
 }
 _RULE_OPTIONS = ("jnd", "absolute")
+_COMMON_OPTIONS = ("abstain", "rule")
 
 
 def names() -> tuple[str, ...]:
     """Registry names of every teacher, ``"st1"`` first."""
     return tuple(_REGISTRY)
+
+
+def _entry(name: str) -> _Entry:
+    if name not in _REGISTRY:
+        raise ValueError(f"unknown teacher {name!r}; choose one of {', '.join(_REGISTRY)}")
+    return _REGISTRY[name]
+
+
+def options_of(name: str) -> dict[str, tuple[str, ...]]:
+    """The options teacher ``name`` takes: ``{"common": ..., "rule": ..., "percept": ...}`` (rule options
+    apply to the JND rules only)."""
+    return {"common": _COMMON_OPTIONS, "rule": _RULE_OPTIONS, "percept": _entry(name).percept_options}
+
+
+def default_rule(name: str) -> str:
+    """The labelling rule teacher ``name`` uses unless told otherwise (a key of :data:`babbler.teachers.rules.RULES`)."""
+    return _entry(name).rule
 
 
 def make_teacher(name: str, target: np.ndarray, start: np.ndarray, error: float, noise: np.random.Generator,
@@ -174,9 +193,7 @@ def make_teacher(name: str, target: np.ndarray, start: np.ndarray, error: float,
     rng : numpy.random.Generator, the teacher's own stream (rotation, drift)
     options : see the module docstring; an unknown option raises ValueError
     """
-    if name not in _REGISTRY:
-        raise ValueError(f"unknown teacher {name!r}; choose one of {', '.join(_REGISTRY)}")
-    entry = _REGISTRY[name]
+    entry = _entry(name)
     rule_name = options.pop("rule", entry.rule)
     defaults = entry.defaults if rule_name == entry.rule else \
         {key: value for key, value in entry.defaults.items() if key not in _RULE_OPTIONS}
@@ -185,6 +202,9 @@ def make_teacher(name: str, target: np.ndarray, start: np.ndarray, error: float,
     start = np.asarray(start, dtype=np.float64)
     if target.ndim != 1 or start.shape != target.shape:
         raise ValueError(f"target and start must be 1-d of one shape, got {target.shape} and {start.shape}")
+    if not (np.all(np.isfinite(target)) and np.all(np.isfinite(start))) or np.any((target < 0) | (target > 1)) \
+            or np.any((start < 0) | (start > 1)):
+        raise ValueError("target and start must be finite points of the box [0, 1]^d")
     rule_options = {key: options.pop(key) for key in _RULE_OPTIONS if key in options}
     abstain = options.pop("abstain", 0.0)
     channel = NoisyChannel(error, noise, abstain)

@@ -1,0 +1,101 @@
+"""The formant tracker and the perceptual listener, against the synthesizer's set formants and Praat."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from babbler.mouth import VOWEL_KEYS, hl_space, hl_to_kl, render, vowel_target
+from babbler.teachers.box_voice import BoxVoice
+from babbler.teachers.formants import track_formants
+from babbler.teachers.listener import SILENT_DISTANCE, ListenerPercept, heard_formants
+from babbler.teachers.metrics import bark_distance
+from babbler.teachers.port import Utterance
+
+RATE = 11025
+
+
+def _vowel(key: str, voice: str) -> tuple[np.ndarray, np.ndarray]:
+    hl = vowel_target(key, voice)
+    return render(hl, voice, sample_rate=RATE, duration=0.3, seed=0), np.array(hl_to_kl(hl, voice).formants[:3])
+
+
+@pytest.mark.parametrize("key", VOWEL_KEYS)
+def test_tracked_formants_of_the_mans_vowels_are_within_5_percent_of_the_set_ones(key):
+    audio, set_formants = _vowel(key, "man")
+    heard = heard_formants(audio, RATE)
+    assert heard is not None
+    assert np.all(np.abs(heard / set_formants - 1) < 0.05), (heard, set_formants)
+
+
+@pytest.mark.parametrize("voice", ["woman", "child"])
+@pytest.mark.parametrize("key", VOWEL_KEYS)
+def test_f2_and_f3_are_within_5_percent_in_higher_voices(key, voice):
+    # F1 of high vowels sits within two harmonics of f0 in these voices, where LPC is known to
+    # be pulled towards a harmonic; F2 and F3 are not.
+    audio, set_formants = _vowel(key, voice)
+    heard = heard_formants(audio, RATE)
+    assert np.all(np.abs(heard[1:] / set_formants[1:] - 1) < 0.05), (heard, set_formants)
+
+
+@pytest.mark.parametrize("key", VOWEL_KEYS)
+def test_tracker_agrees_with_praat_on_the_mans_vowels(key):
+    parselmouth = pytest.importorskip("parselmouth")
+    audio, _ = _vowel(key, "man")
+    formant = parselmouth.Sound(audio.astype(np.float64), RATE).to_formant_burg(maximum_formant=5000.0)
+    times = np.linspace(0.05, 0.25, 11)
+    praat = np.array([np.nanmedian([formant.get_value_at_time(k, t) for t in times]) for k in (1, 2, 3)])
+    assert np.all(np.abs(heard_formants(audio, RATE) / praat - 1) < 0.05), praat
+
+
+def test_tracker_shape_and_silence():
+    tracks = track_formants(np.zeros(RATE // 2, dtype=np.float32), RATE)
+    assert tracks.shape == (48, 3) and np.all(np.isnan(tracks))
+    assert track_formants(np.zeros(10), RATE).shape == (0, 3)
+    with pytest.raises(ValueError, match="finite"):
+        track_formants(np.array([0.0, np.nan] * 200), RATE)
+    with pytest.raises(ValueError, match="sample_rate"):
+        track_formants(np.zeros(400), 0)
+
+
+def test_listener_distance_is_bark_distance_and_silence_is_far_but_finite():
+    audio, _ = _vowel("a", "man")
+    heard = heard_formants(audio, RATE)
+    other, _ = _vowel("iy", "man")
+    listener = ListenerPercept.from_audio(other, RATE)
+    utterance = Utterance(1, np.full(3, np.nan), audio, RATE)
+    assert listener.distance(utterance) == pytest.approx(bark_distance(heard, listener.target))
+    assert 3.0 < listener.distance(utterance) < SILENT_DISTANCE
+    assert listener.distance(Utterance(2, np.zeros(3), np.zeros(RATE, dtype=np.float32), RATE)) == SILENT_DISTANCE
+    assert listener.distance(Utterance(3, np.zeros(3), None, RATE)) == SILENT_DISTANCE
+
+
+def test_f1_f2_listener_ignores_f3():
+    listener = ListenerPercept(np.array([500.0, 1500.0, 2500.0]), weights=(1.0, 1.0, 0.0))
+    assert listener.target.tolist() == [500.0, 1500.0, 2500.0]
+    audio, _ = _vowel("a", "man")
+    f1, f2, _ = heard_formants(audio, RATE)
+    moved = ListenerPercept(np.array([500.0, 1500.0, 3500.0]), weights=(1.0, 1.0, 0.0))
+    utterance = Utterance(1, np.zeros(1), audio, RATE)
+    assert listener.distance(utterance) == pytest.approx(moved.distance(utterance))
+
+
+@pytest.mark.parametrize("target, weights", [
+    ([500.0, 400.0, 2500.0], (1, 1, 1)), ([500.0, 1500.0], (1, 1, 1)), ([500.0, 1500.0, 2500.0], (0, 0, 0)),
+    ([500.0, 1500.0, 2500.0], (1, -1, 1)),
+])
+def test_listener_refuses_bad_targets_and_weights(target, weights):
+    with pytest.raises(ValueError):
+        ListenerPercept(np.array(target), weights)
+
+
+def test_box_voice_takes_the_first_d_controls_from_the_point_and_the_rest_from_the_target():
+    target = np.array([0.3, 0.4, 0.5, 0.6, 0.7])
+    voice = BoxVoice(target)
+    posture = voice.posture(np.array([0.1, 0.2, 0.4, 0.6, 0.8]))
+    assert np.allclose(posture[5:], voice.body.rest_action[5:])
+    assert posture[0] == pytest.approx(0.1)
+    assert hl_space.is_feasible(posture)
+    assert np.allclose(voice.posture(target), hl_space.repair(np.concatenate([target, voice.body.rest_action[5:]])))
+    with pytest.raises(ValueError):
+        BoxVoice(np.full(11, 0.5))
