@@ -27,6 +27,7 @@ _REGISTRY: dict[str, str] = {
     "default": "babbler.learners.default:DefaultLearner",
     "dudc": "babbler.learners.dudc:DUDC",
     "hcgs": "babbler.learners.hcgs:HCGS",
+    "cmaes": "babbler.learners.cmaes:CMAES",
 }
 
 
