@@ -1,9 +1,11 @@
-"""Small helpers the benchmarks share: a free loopback port and millisecond percentiles."""
+"""Small helpers the benchmarks share: a free loopback port, millisecond percentiles, a process pool."""
 
 from __future__ import annotations
 
+import multiprocessing
 import socket
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -22,3 +24,15 @@ def percentiles_ms(seconds: Sequence[float]) -> tuple[float | None, float | None
     ms = np.asarray(seconds, dtype=np.float64) * 1000.0
     return (round(float(np.percentile(ms, 50)), 2), round(float(np.percentile(ms, 99)), 2),
             round(float(ms.max()), 2))
+
+
+def map_unordered(function: Callable[[Any], Any], tasks: Iterable[Any], jobs: int) -> Iterator[Any]:
+    """``function(task)`` for every task, as they finish: in-process if ``jobs == 1``, else on ``jobs`` processes
+    (forked where the platform can, so the workers start without re-importing)."""
+    if jobs == 1:
+        for task in tasks:
+            yield function(task)
+        return
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    with multiprocessing.get_context(method).Pool(jobs) as pool:
+        yield from pool.imap_unordered(function, tasks)

@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import multiprocessing
 import sys
 import time
 from collections.abc import Iterable, Sequence
@@ -23,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from babbler import learners
+from babbler.bench._common import map_unordered
 from babbler.teachers import DEFAULT_CAP, PLACEMENT_CODES, TABLE_PLACEMENTS, run_episode
 
 # Joshi (2003), Table 6.1: average steps to a 20-fold distance reduction, (dim, error, placement) -> mean.
@@ -102,14 +102,8 @@ def run_grid(cells: Sequence[Cell], runs: Sequence[int], cap: int = DEFAULT_CAP,
             results[cell].update(steps)
             bar.update(len(steps))
 
-        if jobs == 1:
-            for task in tasks:
-                collect(_run_task(task))
-        else:
-            method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-            with multiprocessing.get_context(method).Pool(jobs) as pool:
-                for done in pool.imap_unordered(_run_task, tasks):
-                    collect(done)
+        for done in map_unordered(_run_task, tasks, jobs):
+            collect(done)
     return {cell: [by_run[run] for run in runs] for cell, by_run in results.items()}
 
 
