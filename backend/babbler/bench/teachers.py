@@ -156,7 +156,7 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def projected_seconds(rows: Sequence[dict[str, Any]], jobs: int, runs: int = PROJECTED_RUNS) -> float:
-    """Wall time of the same cells at ``runs`` runs each on ``jobs`` processes, from the measured seconds per episode."""
+    """Wall time of the same cells at ``runs`` runs each on ``jobs`` processes (from the seconds per episode)."""
     return sum(row["seconds_per_episode"] for row in rows) * runs / max(1, jobs)
 
 
@@ -190,9 +190,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--errors", type=lambda t: _parse_list(t, float, "--errors"), default=list(DEFAULT_ERRORS),
                         help="comma-separated label error rates (default 0,0.2)")
     parser.add_argument("--placements", type=lambda t: _names(t, tuple(PLACEMENTS), "--placements"),
-                        default=list(DEFAULT_PLACEMENTS), help="comma-separated target placements (default random,outer)")
+                        default=list(DEFAULT_PLACEMENTS),
+                        help="comma-separated target placements (default random,outer)")
     parser.add_argument("--runs", type=int, default=100, help="episodes per cell (default 100)")
-    parser.add_argument("--cap", type=int, default=DEFAULT_CAP, help=f"utterance cap per episode (default {DEFAULT_CAP})")
+    parser.add_argument("--cap", type=int, default=DEFAULT_CAP,
+                        help=f"utterance cap per episode (default {DEFAULT_CAP})")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="worker processes (default: cores)")
     parser.add_argument("--seed", type=int, default=0, help="first run index; runs are seed..seed+runs-1 (default 0)")
     parser.add_argument("--json", type=Path, default=DEFAULT_JSON, metavar="PATH",

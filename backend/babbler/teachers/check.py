@@ -39,7 +39,7 @@ CHECKS = ("verdicts", "determinism", "noise", "round_trip", "bad_options", "perc
 # A value each option must refuse; every option a registered teacher takes needs one here.
 _BAD_VALUES: dict[str, Any] = {
     "abstain": 1.5, "rule": "lenient", "jnd": -0.1, "absolute": "yes", "condition": 0.5, "weights": [-1.0, 1.0, 1.0],
-    "rate": -0.01, "voice": "robot",
+    "rate": -0.01, "voice": "robot", "matrix": [[1.0, 2.0], [2.0, 1.0]],
 }
 
 

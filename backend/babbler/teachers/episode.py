@@ -40,7 +40,7 @@ SAME_SOUND = 1e-9
 
 @dataclass(frozen=True)
 class Draw:
-    """Everything random about one episode: ``target``, ``start`` (d,), the noise and teacher streams, the learner seed."""
+    """Everything random about one episode: ``target``, ``start`` (d,), the streams, the learner seed."""
 
     target: np.ndarray
     start: np.ndarray
@@ -84,7 +84,9 @@ def worst_rise(distances: np.ndarray, d0: float, window: int = RISE_WINDOW, stre
 
 
 def longest_repeat(distances: np.ndarray, labels: list[str | None], tolerance: float = SAME_SOUND) -> int:
-    """The most consecutive utterances sounding like the one before (``|ΔD| < tolerance``), in a stretch not begun by a Good.
+    """The most consecutive utterances sounding like the one before (``|ΔD| < tolerance``).
+
+    A stretch of repeats begun by an utterance heard as Good is not counted.
 
     ``distances`` (n,) and ``labels`` (n, what the learner heard) per utterance; a stretch of
     repeats of an utterance heard as ``"good"`` (saying the praised sound again) is not counted.

@@ -23,7 +23,8 @@ silent        Euclidean distance, abstains on 30 %        st1         silence / 
 Every teacher takes ``error`` (label errors, ST-1 semantics), and the options ``abstain``
 (probability of silence; default 0, 0.3 for ``silent``), ``rule`` (another rule's name) and
 that rule's options (``jnd``, ``absolute``), plus its percept's own options (``condition``,
-``weights`` for the metrics; ``rate`` for ``drifting``; ``weights``, ``voice`` for the
+``weights`` for the metrics, or any symmetric positive-definite ``matrix`` (d, d) for
+``rotated``; ``rate`` for ``drifting``; ``weights``, ``voice`` for the
 listener). Reward delay is a matter of scheduling (:class:`~babbler.teachers.port.RobotTeacher`),
 not of judging.
 """
@@ -42,7 +43,7 @@ from babbler.mouth import hl_space, hl_to_kl
 from babbler.teachers.box_voice import BoxVoice
 from babbler.teachers.channel import NoisyChannel
 from babbler.teachers.listener import ListenerPercept
-from babbler.teachers.metrics import anisotropic_metric, rotated_metric
+from babbler.teachers.metrics import QuadraticMetric, anisotropic_metric, check_metric_matrix, rotated_metric
 from babbler.teachers.percepts import DEFAULT_DRIFT_RATE, BoxPercept, DriftingBoxPercept
 from babbler.teachers.port import Utterance, Verdict
 from babbler.teachers.rules import DEFAULT_JND, make_rule
@@ -56,7 +57,8 @@ class Teacher:
     ----------
     name : str
         Registry name (or any label for a custom composition).
-    percept : object with ``distance(utterance) -> float`` and ``state_dict``/``load_state_dict``
+    percept : object with ``distance(utterance) -> float`` (may advance its own state, e.g. a drift),
+        ``start_distance(utterance) -> float`` (does not) and ``state_dict``/``load_state_dict``
     rule : object with ``judge(distance) -> label`` and ``state_dict``/``load_state_dict``
         Already started at the start point's distance ``D0``.
     channel : NoisyChannel
@@ -109,6 +111,10 @@ def _euclidean(target, rng, options):
 
 
 def _rotated(target, rng, options):
+    if "matrix" in options:
+        if "condition" in options:
+            raise ValueError("give the rotated teacher a matrix or a condition number, not both")
+        return BoxPercept(QuadraticMetric(check_metric_matrix(options.pop("matrix"), target.size)), target), None
     return BoxPercept(rotated_metric(target.size, rng, condition=options.pop("condition", 3.0)), target), None
 
 
@@ -146,7 +152,7 @@ class _Entry:
 _REGISTRY: dict[str, _Entry] = {
     "st1": _Entry(_euclidean),
     "comparative": _Entry(_euclidean, rule="comparative", defaults={"jnd": DEFAULT_JND}),
-    "rotated": _Entry(_rotated, ("condition",)),
+    "rotated": _Entry(_rotated, ("condition", "matrix")),
     "anisotropic": _Entry(_anisotropic, ("condition", "weights")),
     "listener": _Entry(_listener, ("voice", "weights")),
     "best_so_far": _Entry(_euclidean, rule="best_so_far", defaults={"jnd": DEFAULT_JND}),
@@ -175,7 +181,7 @@ def options_of(name: str) -> dict[str, tuple[str, ...]]:
 
 
 def default_rule(name: str) -> str:
-    """The labelling rule teacher ``name`` uses unless told otherwise (a key of :data:`babbler.teachers.rules.RULES`)."""
+    """The labelling rule teacher ``name`` uses unless told otherwise (a name of ``rules.RULES``)."""
     return _entry(name).rule
 
 

@@ -127,7 +127,8 @@ def anisotropic_metric(dim: int, rng: np.random.Generator | None = None, conditi
 
 
 def hz_to_bark(frequency: np.ndarray | float) -> np.ndarray:
-    """Traunmüller (1990): ``z = 26.81 f / (1960 + f) - 0.53``, +0.15 (2 - z) below 2 Bark, +0.22 (z - 20.1) above 20.1.
+    """Traunmüller (1990): ``z = 26.81 f / (1960 + f) - 0.53``, then +0.15 (2 - z) below 2 Bark, +0.22 (z - 20.1)
+    above 20.1.
 
     ``frequency`` in Hz (any shape, >= 0); returns Bark of the same shape (float64).
     """

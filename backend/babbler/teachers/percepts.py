@@ -1,7 +1,9 @@
 """What a box teacher perceives of an utterance: its distance to the target in the unit box.
 
-A percept has ``distance(utterance) -> float >= 0`` and plain-value ``state_dict`` /
-``load_state_dict``; it is the only part of a teacher that looks at the utterance.
+A percept has ``distance(utterance) -> float >= 0`` (judging one utterance; it may advance the
+percept's own state), ``start_distance(utterance)`` (``D0``, leaving the state alone) and
+plain-value ``state_dict`` / ``load_state_dict``; it is the only part of a teacher that looks
+at the utterance.
 
 - :class:`BoxPercept` — a fixed target and any metric (Euclidean for ST-1, a
   :class:`~babbler.teachers.metrics.QuadraticMetric` for the metric teachers). It reads
@@ -75,7 +77,9 @@ class BoxPercept:
 
 
 class DriftingBoxPercept(BoxPercept):
-    """A :class:`BoxPercept` whose target drifts: before each judgement ``t <- reflect(t + rate · g / sqrt(d))``, ``g ~ N(0, I)``.
+    """A :class:`BoxPercept` whose target drifts: before each judgement ``t <- reflect(t + rate · g / sqrt(d))``.
+
+    ``g ~ N(0, I)``; ``reflect`` folds the walk back into the box at its faces.
 
     Parameters
     ----------

@@ -214,3 +214,18 @@ def test_every_registered_teacher_runs_an_episode():
     for name in family.names():
         result = run_teacher_episode("dudc", name, 5, 0.0, "random", 0, cap=30)
         assert result.d0 > 0 and np.all(np.isfinite(result.distances)) and np.all(result.distances >= 0)
+
+
+def test_rotated_teacher_takes_any_positive_definite_matrix():
+    matrix = np.array([[2.0, 0.5, 0.0], [0.5, 1.0, 0.0], [0.0, 0.0, 3.0]])
+    target, start = np.full(3, 0.2), np.array([0.6, 0.3, 0.9])
+    teacher = make_teacher("rotated", target, start, 0.0, np.random.default_rng(0), np.random.default_rng(1),
+                           matrix=matrix)
+    delta = start - target
+    assert teacher.initial_distance == pytest.approx(float(np.sqrt(delta @ matrix @ delta)))
+    with pytest.raises(ValueError, match="not both"):
+        make_teacher("rotated", target, start, 0.0, np.random.default_rng(0), np.random.default_rng(1),
+                     matrix=matrix, condition=3.0)
+    with pytest.raises(ValueError, match="positive definite"):
+        make_teacher("rotated", target, start, 0.0, np.random.default_rng(0), np.random.default_rng(1),
+                     matrix=-matrix)
