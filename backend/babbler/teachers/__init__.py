@@ -8,12 +8,15 @@
   (:func:`teacher_names`, :func:`make_teacher`); :func:`run_teacher_episode` (``episode.py``)
   runs one box episode of any learner under any of them; :func:`check_teacher` (``check.py``)
   checks a registered teacher against the :class:`~babbler.teachers.port.Judge` contract.
+
+The family's names are imported on first use: they need the mouth and the ear (scipy.signal),
+which ST-1 alone does not.
 """
 
+import importlib
+from typing import Any
+
 from babbler.teachers.channel import NoisyChannel
-from babbler.teachers.episode import TeacherEpisode, run_teacher_episode
-from babbler.teachers.family import Teacher, make_teacher
-from babbler.teachers.family import names as teacher_names
 from babbler.teachers.judge import TriStateJudge
 from babbler.teachers.st1 import (
     CONVERGENCE_FACTOR,
@@ -33,6 +36,24 @@ from babbler.teachers.st1 import (
 
 __all__ = [
     "CONVERGENCE_FACTOR", "DEFAULT_CAP", "PLACEMENT_CODES", "TABLE_PLACEMENTS", "EpisodeDraw", "EpisodeResult",
-    "NoisyChannel", "Response", "ST1Teacher", "Teacher", "TeacherEpisode", "TriStateJudge", "draw_episode",
-    "draw_target", "drive", "euclidean", "make_teacher", "run_episode", "run_teacher_episode", "teacher_names",
+    "NoisyChannel", "Response", "ST1Teacher", "Teacher", "TeacherEpisode", "TriStateJudge", "check_teacher",
+    "draw_episode", "draw_target", "drive", "euclidean", "make_teacher", "run_episode", "run_teacher_episode",
+    "teacher_names",
 ]
+
+# name -> (module, attribute), imported lazily by __getattr__.
+_LAZY: dict[str, tuple[str, str]] = {
+    "Teacher": ("babbler.teachers.family", "Teacher"),
+    "make_teacher": ("babbler.teachers.family", "make_teacher"),
+    "teacher_names": ("babbler.teachers.family", "names"),
+    "TeacherEpisode": ("babbler.teachers.episode", "TeacherEpisode"),
+    "run_teacher_episode": ("babbler.teachers.episode", "run_teacher_episode"),
+    "check_teacher": ("babbler.teachers.check", "check_teacher"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module_name, attribute = _LAZY[name]
+    return getattr(importlib.import_module(module_name), attribute)
