@@ -14,8 +14,9 @@ at least 30 steps, as a fraction of ``D0``; the issue's target is never above 0.
 longest run of utterances sounding the same as the one before (``|ΔD| < 1e-9``) not begun by
 a Good. Per cell it prints the mean steps over converged runs, the median and 90th
 percentile over all runs (a failure counts as +inf), the failures, the worst rise and the
-longest repeat, and writes them with every run to ``--json``. The time per episode is
-measured, and the time of the same matrix at 100 runs per cell is projected from it.
+longest repeat, and writes them with every run to ``--json``. The wall and processor time
+of every episode are measured, and the wall time of the same matrix at 100 runs per cell on
+``--jobs`` idle cores is projected from the processor time.
 Episodes are independent and fully seeded, so the numbers do not depend on ``--jobs``.
 """
 
@@ -65,7 +66,8 @@ class Cell:
 @dataclass(frozen=True)
 class Run:
     """What one episode left: ``steps`` (None: failure), ``d0``, ``worst_rise``, ``longest_repeat``, the
-    ``utterances`` made, ``seconds`` of wall time, and the per-utterance ``distances`` when asked for."""
+    ``utterances`` made, ``seconds`` of wall and ``cpu_seconds`` of processor time, and the per-utterance
+    ``distances`` when asked for."""
 
     run: int
     steps: int | None
@@ -74,6 +76,7 @@ class Run:
     longest_repeat: int
     utterances: int
     seconds: float
+    cpu_seconds: float
     distances: list[float] | None = None
 
 
@@ -84,12 +87,12 @@ def _run_task(task: Task) -> tuple[Cell, list[Run]]:
     cell, runs, cap, keep_sequences = task
     done = []
     for run in runs:
-        began = time.perf_counter()
+        began, began_cpu = time.perf_counter(), time.process_time()
         episode = run_teacher_episode(cell.learner, cell.teacher, cell.dim, cell.error, cell.placement, run, cap)
-        seconds = time.perf_counter() - began
+        seconds, cpu_seconds = time.perf_counter() - began, time.process_time() - began_cpu
         distances = [float(f"{d:.6g}") for d in episode.distances] if keep_sequences else None
         done.append(Run(run, episode.steps, episode.d0, episode.worst_rise, episode.longest_repeat,
-                        len(episode.distances), seconds, distances))
+                        len(episode.distances), seconds, cpu_seconds, distances))
     return cell, done
 
 
@@ -133,7 +136,8 @@ def cell_row(cell: Cell, runs: Sequence[Run]) -> dict[str, Any]:
         "median": _finite_or_none(summary.median), "p90": _finite_or_none(p90), "failures": summary.failures,
         "worst_rise": max(r.worst_rise for r in runs), "longest_repeat": max(r.longest_repeat for r in runs),
         "seconds_per_episode": float(np.mean([r.seconds for r in runs])),
-        "ms_per_utterance": 1000.0 * sum(r.seconds for r in runs) / sum(r.utterances for r in runs),
+        "cpu_seconds_per_episode": float(np.mean([r.cpu_seconds for r in runs])),
+        "ms_per_utterance": 1000.0 * sum(r.cpu_seconds for r in runs) / sum(r.utterances for r in runs),
         "episodes": [{key: value for key, value in vars(r).items() if value is not None or key == "steps"}
                      for r in runs],
     }
@@ -142,7 +146,7 @@ def cell_row(cell: Cell, runs: Sequence[Run]) -> dict[str, Any]:
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
     """The printed table, one line per cell (rows as :func:`cell_row` makes them)."""
     header = (f"{'learner':<10} {'teacher':<12} {'d':>3} {'err':>5} {'placement':<9} {'mean':>8} {'median':>8} "
-              f"{'p90':>8} {'F':>4} {'rise':>6} {'rep':>5} {'s/ep':>7}")
+              f"{'p90':>8} {'F':>4} {'rise':>6} {'rep':>5} {'cpu s':>7}")
     lines = [header, "-" * len(header)]
     for row in rows:
         median = math.inf if row["median"] is None else row["median"]
@@ -151,21 +155,22 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
         lines.append(f"{row['learner']:<10} {row['teacher']:<12} {row['dim']:>3} {row['error']:>5.2f} "
                      f"{row['placement']:<9} {_format_number(row['mean']):>8} {_format_number(median):>8} "
                      f"{_format_number(p90):>8} {row['failures']:>4} {row['worst_rise']:>5.2f}{flag} "
-                     f"{row['longest_repeat']:>5} {row['seconds_per_episode']:>7.3f}")
+                     f"{row['longest_repeat']:>5} {row['cpu_seconds_per_episode']:>7.3f}")
     return "\n".join(lines)
 
 
 def projected_seconds(rows: Sequence[dict[str, Any]], jobs: int, runs: int = PROJECTED_RUNS) -> float:
-    """Wall time of the same cells at ``runs`` runs each on ``jobs`` processes (from the seconds per episode)."""
-    return sum(row["seconds_per_episode"] for row in rows) * runs / max(1, jobs)
+    """Wall time of the same cells at ``runs`` runs each on ``jobs`` idle cores, from the processor time per episode
+    (wall time on a shared machine would count the other users' load too)."""
+    return sum(row["cpu_seconds_per_episode"] for row in rows) * runs / max(1, jobs)
 
 
 def teacher_costs(rows: Sequence[dict[str, Any]]) -> dict[str, float]:
-    """Milliseconds per utterance (learner and teacher together) of each teacher, over all its runs."""
+    """Processor milliseconds per utterance (learner and teacher together) of each teacher, over all its runs."""
     seconds: dict[str, float] = {}
     utterances: dict[str, int] = {}
     for row in rows:
-        seconds[row["teacher"]] = seconds.get(row["teacher"], 0.0) + sum(e["seconds"] for e in row["episodes"])
+        seconds[row["teacher"]] = seconds.get(row["teacher"], 0.0) + sum(e["cpu_seconds"] for e in row["episodes"])
         utterances[row["teacher"]] = utterances.get(row["teacher"], 0) + sum(e["utterances"] for e in row["episodes"])
     return {name: 1000.0 * seconds[name] / utterances[name] for name in seconds}
 
@@ -229,9 +234,9 @@ def run(args: argparse.Namespace) -> int:
     print(format_table(rows))
     projected = projected_seconds(rows, args.jobs)
     print(f"{len(cells) * len(runs)} episodes in {seconds:.1f} s with {args.jobs} job(s); "
-          f"the same cells at {PROJECTED_RUNS} runs: about {projected / 60:.1f} min with {args.jobs} job(s)")
+          f"the same cells at {PROJECTED_RUNS} runs: about {projected / 60:.1f} min on {args.jobs} idle core(s)")
     costs = teacher_costs(rows)
-    print("ms per utterance by teacher: " + ", ".join(f"{name} {cost:.2f}" for name, cost in costs.items()))
+    print("processor ms per utterance by teacher: " + ", ".join(f"{name} {cost:.2f}" for name, cost in costs.items()))
     config = {"learners": names, "teachers": teachers, "runs": args.runs, "dims": args.dims, "errors": args.errors,
               "placements": args.placements, "seed": args.seed, "cap": args.cap, "jobs": args.jobs,
               "seconds": round(seconds, 1), "projected_seconds_at_100_runs": round(projected, 1),

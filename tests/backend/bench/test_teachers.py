@@ -30,7 +30,8 @@ def test_tiny_matrix_json_has_the_documented_shape(tiny, capsys):
     assert len(cells) == 2 * 3 * 2
     for row in cells:
         assert {"learner", "teacher", "dim", "error", "placement", "runs", "mean", "median", "p90", "failures",
-                "worst_rise", "longest_repeat", "seconds_per_episode", "ms_per_utterance", "episodes"} <= set(row)
+                "worst_rise", "longest_repeat", "seconds_per_episode", "cpu_seconds_per_episode", "ms_per_utterance",
+                "episodes"} <= set(row)
         assert [e["run"] for e in row["episodes"]] == [0, 1]
         for episode in row["episodes"]:
             assert episode["steps"] is None or 1 <= episode["steps"] <= 60
@@ -78,7 +79,7 @@ def test_rise_counts_a_lasting_climb_not_a_short_spike():
 def test_format_table_flags_rises_above_the_target():
     row = {"learner": "dudc", "teacher": "st1", "dim": 5, "error": 0.0, "placement": "random", "mean": 10.0,
            "median": 10.0, "p90": None, "failures": 1, "worst_rise": 0.25, "longest_repeat": 2,
-           "seconds_per_episode": 0.01}
+           "seconds_per_episode": 0.01, "cpu_seconds_per_episode": 0.01}
     line = bench.format_table([row]).splitlines()[-1]
     assert "0.25!" in line and ">cap" in line
 
