@@ -229,3 +229,19 @@ def test_rotated_teacher_takes_any_positive_definite_matrix():
     with pytest.raises(ValueError, match="positive definite"):
         make_teacher("rotated", target, start, 0.0, np.random.default_rng(0), np.random.default_rng(1),
                      matrix=-matrix)
+
+
+@pytest.mark.parametrize("name, options", [("rotated", {"matrix": np.eye(4)}), ("drifting", {"rate": 0.0}),
+                                           ("silent", {"abstain": 0.0}), ("anisotropic", {"weights": np.ones(4)})])
+def test_family_members_reduce_to_st1_when_their_difference_is_switched_off(name, options):
+    episode = draw(2, 4, "random")
+
+    def rngs():
+        return np.random.default_rng(episode.noise_seed), np.random.default_rng(episode.teacher_seed)
+
+    st1 = make_teacher("st1", episode.target, episode.start, 0.2, *rngs())
+    other = make_teacher(name, episode.target, episode.start, 0.2, *rngs(), **options)
+    walk = np.random.default_rng(3)
+    for step in range(1, 200):
+        utterance = Utterance(step, np.clip(episode.start + walk.normal(0, 0.2, 4), 0, 1))
+        assert other.judge(utterance) == st1.judge(utterance)
