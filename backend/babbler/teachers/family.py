@@ -104,13 +104,16 @@ class Teacher:
         load_rng_state(self.channel.rng, state["channel"])
 
 
-# --- percept builders: (target, teacher rng, options) -> (percept, voice) ------------------------
+# --- percept builders: (target, teacher rng, options) -> (percept, voice); each pops its own options ---
 
-def _euclidean(target, rng, options):
+_Built = tuple[Any, BoxVoice | None]
+
+
+def _euclidean(target: np.ndarray, rng: np.random.Generator, options: dict[str, Any]) -> _Built:
     return BoxPercept(euclidean, target), None
 
 
-def _rotated(target, rng, options):
+def _rotated(target: np.ndarray, rng: np.random.Generator, options: dict[str, Any]) -> _Built:
     if "matrix" in options:
         if "condition" in options:
             raise ValueError("give the rotated teacher a matrix or a condition number, not both")
@@ -118,17 +121,17 @@ def _rotated(target, rng, options):
     return BoxPercept(rotated_metric(target.size, rng, condition=options.pop("condition", 3.0)), target), None
 
 
-def _anisotropic(target, rng, options):
+def _anisotropic(target: np.ndarray, rng: np.random.Generator, options: dict[str, Any]) -> _Built:
     metric = anisotropic_metric(target.size, rng, condition=options.pop("condition", 10.0),
                                 weights=options.pop("weights", None))
     return BoxPercept(metric, target), None
 
 
-def _drifting(target, rng, options):
+def _drifting(target: np.ndarray, rng: np.random.Generator, options: dict[str, Any]) -> _Built:
     return DriftingBoxPercept(euclidean, target, rng, rate=options.pop("rate", DEFAULT_DRIFT_RATE)), None
 
 
-def _listener(target, rng, options):
+def _listener(target: np.ndarray, rng: np.random.Generator, options: dict[str, Any]) -> _Built:
     voice = BoxVoice(target, voice=options.pop("voice", "man"))
     weights = options.pop("weights", (1.0, 1.0, 1.0))
     try:
@@ -143,7 +146,7 @@ def _listener(target, rng, options):
 
 @dataclass(frozen=True)
 class _Entry:
-    percept: Callable[[np.ndarray, np.random.Generator, dict[str, Any]], tuple[Any, BoxVoice | None]]
+    percept: Callable[[np.ndarray, np.random.Generator, dict[str, Any]], _Built]
     percept_options: tuple[str, ...] = ()
     rule: str = "st1"
     defaults: dict[str, Any] = field(default_factory=dict)
