@@ -91,8 +91,10 @@ def _run_task(task: Task) -> tuple[Cell, list[Run]]:
         episode = run_teacher_episode(cell.learner, cell.teacher, cell.dim, cell.error, cell.placement, run, cap)
         seconds, cpu_seconds = time.perf_counter() - began, time.process_time() - began_cpu
         distances = [float(f"{d:.6g}") for d in episode.distances] if keep_sequences else None
-        done.append(Run(run, episode.steps, episode.d0, episode.worst_rise, episode.longest_repeat,
-                        len(episode.distances), seconds, cpu_seconds, distances))
+        # Rounded so that a 100-run matrix stays a readable file; the printed summaries keep 3 decimals.
+        done.append(Run(run, episode.steps, float(f"{episode.d0:.6g}"), round(episode.worst_rise, 4),
+                        episode.longest_repeat, len(episode.distances), round(seconds, 4), round(cpu_seconds, 4),
+                        distances))
     return cell, done
 
 
