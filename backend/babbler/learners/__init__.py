@@ -29,6 +29,7 @@ _REGISTRY: dict[str, str] = {
     "pbr": "babbler.learners.pbr:PBRLearner",
     "dudc": "babbler.learners.dudc:DUDC",
     "hcgs": "babbler.learners.hcgs:HCGS",
+    "cmaes": "babbler.learners.cmaes:CMAES",
 }
 DEFAULT = next(iter(_REGISTRY))
 # "default" names the project's default learner when creating one. In a saved state it is the
