@@ -10,11 +10,20 @@ it. :func:`save` / :func:`load` write and read one zip archive::
     manifest.json          {"format": "babbler", "kind": KIND, "version": N, "structure": ...}
     arrays/a0.npy ...      one ``.npy`` per array (``allow_pickle=False``)
 
-:func:`load` treats the file as hostile: it checks the archive's size, its member
-names (no path traversal, nothing unexpected), the declared and the real uncompressed
-sizes (no decompression bombs), the format, kind and version, the dtypes, and that every
-reference points at an array that exists. Any problem raises :class:`UnsafeFileError`
-with a message naming it; nothing is executed and nothing outside the archive is read.
+:func:`load` treats the file as hostile, and bounds its work before it allocates:
+
+- the archive: its size, its member names (no path traversal, nothing unexpected), no
+  encryption and no compression but deflate, and the declared uncompressed sizes — in total,
+  per member and, when :attr:`Limits.max_expansion` is set, relative to the file's size;
+- the manifest: its declared and real size, and the number of values it can hold (counted on
+  its bytes, before it is parsed), then the format, kind and version;
+- the arrays: only members the manifest references are decompressed (any other member is
+  refused unread); each ``.npy`` header is parsed first, and its dtype, its shape and the
+  bytes they need must match the member's declared size exactly before the array is
+  allocated; the bytes read must then match it too.
+
+Any problem raises :class:`UnsafeFileError` with a message naming it; nothing is executed
+and nothing outside the archive is read.
 """
 
 from __future__ import annotations
@@ -51,13 +60,21 @@ class Limits:
         max_total_bytes: sum of the uncompressed sizes of all entries.
         max_manifest_bytes: uncompressed size of ``manifest.json``.
         max_depth: nesting depth of the structure.
+        max_member_bytes: uncompressed size of one array member.
+        max_values: values (numbers, strings, lists, mappings) the manifest may hold, bounded
+            before parsing by the count of its ``[``, ``{`` and ``,`` bytes.
+        max_expansion: largest ratio of the declared uncompressed total to the file's size
+            (None: no ratio limit).
     """
 
     max_file_bytes: int = 512 * 1024 * 1024
     max_members: int = 200_000
     max_total_bytes: int = 2 * 1024 * 1024 * 1024
-    max_manifest_bytes: int = 256 * 1024 * 1024
+    max_manifest_bytes: int = 64 * 1024 * 1024
     max_depth: int = 64
+    max_member_bytes: int = 512 * 1024 * 1024
+    max_values: int = 8_000_000
+    max_expansion: float | None = None
 
 
 DEFAULT_LIMITS = Limits()
@@ -182,68 +199,161 @@ def loads(
         raise UnsafeFileError(f"file is {len(data)} bytes, over the limit of {limits.max_file_bytes}")
     try:
         archive = zipfile.ZipFile(io.BytesIO(data))
-    except (zipfile.BadZipFile, OSError, ValueError) as error:
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError) as error:
         raise UnsafeFileError(f"not a Babbler file (not a zip archive: {error})") from None
     with archive:
-        infos = archive.infolist()
-        if len(infos) > limits.max_members:
-            raise UnsafeFileError(f"archive has {len(infos)} entries, over the limit of {limits.max_members}")
-        names = [info.filename for info in infos]
-        if len(set(names)) != len(names):
-            raise UnsafeFileError("archive has duplicate entry names")
-        for name in names:
-            if name != "manifest.json" and not _MEMBER_RE.match(name):
-                raise UnsafeFileError(f"unexpected entry {name!r} in the archive")
-        if "manifest.json" not in names:
-            raise UnsafeFileError("archive has no manifest.json")
-        declared = sum(info.file_size for info in infos)
-        if declared > limits.max_total_bytes:
-            raise UnsafeFileError(f"archive expands to {declared} bytes, over the limit of {limits.max_total_bytes}")
-
-        def read(info: zipfile.ZipInfo, cap: int) -> bytes:
-            # Read at most the declared size (+1 to detect lies); zip headers can understate.
-            if info.file_size > cap:
-                raise UnsafeFileError(f"entry {info.filename!r} is {info.file_size} bytes, over the limit of {cap}")
-            try:
-                with archive.open(info) as handle:
-                    body = handle.read(info.file_size + 1)
-            except (zipfile.BadZipFile, OSError, ValueError, EOFError, NotImplementedError) as error:
-                raise UnsafeFileError(f"entry {info.filename!r} is corrupt: {error}") from None
-            if len(body) != info.file_size:
-                raise UnsafeFileError(f"entry {info.filename!r} does not match its declared size")
-            return body
-
-        manifest_info = archive.getinfo("manifest.json")
-        try:
-            manifest = json.loads(read(manifest_info, limits.max_manifest_bytes))
-        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
-            raise UnsafeFileError(f"manifest.json is not valid JSON: {error}") from None
-        if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
-            raise UnsafeFileError("not a Babbler file (manifest format is not 'babbler')")
-        if manifest.get("kind") != kind:
-            raise UnsafeFileError(f"this is a {manifest.get('kind')!r} file, expected {kind!r}")
-        version = manifest.get("version")
-        allowed = sorted(set(versions))
-        if not isinstance(version, int) or isinstance(version, bool) or version not in allowed:
-            raise UnsafeFileError(f"unsupported {kind} file version {version!r} (this build reads {allowed})")
-        if "structure" not in manifest:
-            raise UnsafeFileError("manifest.json has no structure")
-
+        members = _check_members(archive.infolist(), len(data), limits)
+        manifest = _read_manifest(archive, members.pop(_MANIFEST), limits)
+        version = _check_manifest(manifest, kind, versions)
+        wanted = _references(manifest["structure"], limits.max_depth)
+        missing = sorted(wanted - set(members))
+        if missing:
+            raise UnsafeFileError(f"reference to a missing array: {missing[0][len('arrays/'):-len('.npy')]!r}")
+        unreferenced = sorted(set(members) - wanted)
+        if unreferenced:
+            raise UnsafeFileError(f"entry {unreferenced[0]!r} is not referenced by the manifest")
         arrays: dict[str, np.ndarray] = {}
         budget = limits.max_total_bytes
-        for info in infos:
-            if info.filename == "manifest.json":
-                continue
-            body = read(info, budget)
-            budget -= len(body)
-            try:
-                array = np.load(io.BytesIO(body), allow_pickle=False)
-            except (ValueError, OSError, EOFError) as error:
-                raise UnsafeFileError(f"entry {info.filename!r} is not a valid array: {error}") from None
-            if not isinstance(array, np.ndarray) or array.dtype.name not in _ALLOWED_DTYPES:
-                raise UnsafeFileError(f"entry {info.filename!r} has a forbidden dtype")
-            arrays[info.filename[len("arrays/") : -len(".npy")]] = array
+        for name in sorted(wanted):
+            info = members[name]
+            arrays[name[len("arrays/"):-len(".npy")]] = _read_array(archive, info, min(budget, limits.max_member_bytes))
+            budget -= info.file_size
         return unpack(manifest["structure"], arrays, limits.max_depth), version
+
+
+_MANIFEST = "manifest.json"
+_COMPRESSIONS = (zipfile.ZIP_STORED, zipfile.ZIP_DEFLATED)
+
+
+def _check_members(infos: list[zipfile.ZipInfo], file_bytes: int, limits: Limits) -> dict[str, zipfile.ZipInfo]:
+    """The archive's entries by name, after the checks that need no decompression."""
+    if len(infos) > limits.max_members:
+        raise UnsafeFileError(f"archive has {len(infos)} entries, over the limit of {limits.max_members}")
+    members = {info.filename: info for info in infos}
+    if len(members) != len(infos):
+        raise UnsafeFileError("archive has duplicate entry names")
+    for name, info in members.items():
+        if name != _MANIFEST and not _MEMBER_RE.match(name):
+            raise UnsafeFileError(f"unexpected entry {name!r} in the archive")
+        if info.flag_bits & 0x1:
+            raise UnsafeFileError(f"entry {name!r} is encrypted: a Babbler file never is")
+        if info.compress_type not in _COMPRESSIONS:
+            raise UnsafeFileError(f"entry {name!r} uses compression method {info.compress_type}; "
+                                  "a Babbler file is stored or deflated")
+        cap = limits.max_manifest_bytes if name == _MANIFEST else limits.max_member_bytes
+        if info.file_size > cap:
+            raise UnsafeFileError(f"entry {name!r} is {info.file_size} bytes, over the limit of {cap}")
+    if _MANIFEST not in members:
+        raise UnsafeFileError("archive has no manifest.json")
+    declared = sum(info.file_size for info in infos)
+    if declared > limits.max_total_bytes:
+        raise UnsafeFileError(f"archive expands to {declared} bytes, over the limit of {limits.max_total_bytes}")
+    if limits.max_expansion is not None and declared > limits.max_expansion * max(file_bytes, 1024):
+        raise UnsafeFileError(f"archive expands {declared / max(file_bytes, 1):.0f} times, over the limit of "
+                              f"{limits.max_expansion:g} times its size")
+    return members
+
+
+def _read_member(archive: zipfile.ZipFile, info: zipfile.ZipInfo, cap: int) -> bytes:
+    """A member's bytes: its declared size within ``cap``, and exactly that many bytes in it."""
+    if info.file_size > cap:
+        raise UnsafeFileError(f"entry {info.filename!r} is {info.file_size} bytes, over the limit of {cap}")
+    try:
+        with archive.open(info) as handle:
+            body = handle.read(info.file_size + 1)
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, NotImplementedError, RuntimeError) as error:
+        raise UnsafeFileError(f"entry {info.filename!r} is corrupt: {error}") from None
+    if len(body) != info.file_size:
+        raise UnsafeFileError(f"entry {info.filename!r} does not match its declared size")
+    return body
+
+
+def _read_manifest(archive: zipfile.ZipFile, info: zipfile.ZipInfo, limits: Limits) -> Any:
+    body = _read_member(archive, info, limits.max_manifest_bytes)
+    values = body.count(b"[") + body.count(b"{") + body.count(b",")
+    if values > limits.max_values:
+        raise UnsafeFileError(f"manifest.json holds about {values} values, over the limit of {limits.max_values}")
+    try:
+        return json.loads(body)
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as error:
+        raise UnsafeFileError(f"manifest.json is not valid JSON: {error}") from None
+
+
+def _check_manifest(manifest: Any, kind: str, versions: Iterable[int]) -> int:
+    """The manifest's version, once its format, kind and version are the expected ones."""
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+        raise UnsafeFileError("not a Babbler file (manifest format is not 'babbler')")
+    if manifest.get("kind") != kind:
+        raise UnsafeFileError(f"this is a {manifest.get('kind')!r} file, expected {kind!r}")
+    version = manifest.get("version")
+    allowed = sorted(set(versions))
+    if not isinstance(version, int) or isinstance(version, bool) or version not in allowed:
+        raise UnsafeFileError(f"unsupported {kind} file version {version!r} (this build reads {allowed})")
+    if "structure" not in manifest:
+        raise UnsafeFileError("manifest.json has no structure")
+    return version
+
+
+def _references(structure: Any, max_depth: int) -> set[str]:
+    """The member names (``arrays/<name>.npy``) of the arrays the structure refers to."""
+    found: set[str] = set()
+    stack: list[tuple[Any, int]] = [(structure, 0)]
+    while stack:
+        value, depth = stack.pop()
+        if depth > max_depth:
+            raise UnsafeFileError(f"structure nested deeper than {max_depth} levels")
+        if isinstance(value, dict):
+            name = value.get(_ARRAY_KEY)
+            if name is not None:
+                if len(value) != 1 or not isinstance(name, str) or not _MEMBER_RE.match(f"arrays/{name}.npy"):
+                    raise UnsafeFileError(f"reference to a missing array: {name!r}")
+                found.add(f"arrays/{name}.npy")
+            else:
+                stack.extend((item, depth + 1) for item in value.values())
+        elif isinstance(value, list):
+            stack.extend((item, depth + 1) for item in value)
+    return found
+
+
+def _read_array(archive: zipfile.ZipFile, info: zipfile.ZipInfo, cap: int) -> np.ndarray:
+    """One ``.npy`` member, allocated only once its header agrees with its declared size (within ``cap``)."""
+    where = f"entry {info.filename!r}"
+    if info.file_size > cap:
+        raise UnsafeFileError(f"{where} is {info.file_size} bytes, over the limit of {cap}")
+    try:
+        with archive.open(info) as handle:
+            shape, fortran, dtype = _npy_header(handle, where)
+            size = math.prod(shape) * dtype.itemsize
+            if handle.tell() + size != info.file_size:
+                raise UnsafeFileError(f"{where}: an array of shape {shape} and dtype {dtype.name} does not fit its "
+                                      f"declared size of {info.file_size} bytes")
+            array = np.empty(shape, dtype=dtype, order="F" if fortran else "C")
+            view = memoryview(array.reshape(-1, order="A")).cast("B") if size else memoryview(b"")
+            got = handle.readinto(view) if size else 0
+            if got != size or handle.read(1):
+                raise UnsafeFileError(f"{where} does not match its declared size")
+    except UnsafeFileError:
+        raise
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, NotImplementedError, RuntimeError) as error:
+        raise UnsafeFileError(f"{where} is corrupt: {error}") from None
+    return array
+
+
+def _npy_header(handle: Any, where: str) -> tuple[tuple[int, ...], bool, np.dtype]:
+    """(shape, Fortran order, dtype) of the ``.npy`` stream at ``handle``, which is left at the data."""
+    try:
+        major, _ = np.lib.format.read_magic(handle)
+        read = np.lib.format.read_array_header_1_0 if major == 1 else np.lib.format.read_array_header_2_0
+        if major not in (1, 2):
+            raise ValueError(f"unsupported .npy version {major}")
+        shape, fortran, dtype = read(handle)
+    except (ValueError, OSError, EOFError, TypeError, SyntaxError) as error:
+        raise UnsafeFileError(f"{where} is not a valid array: {error}") from None
+    if dtype.name not in _ALLOWED_DTYPES or dtype.hasobject:
+        raise UnsafeFileError(f"{where} has a forbidden dtype {dtype.str!r}")
+    if not all(isinstance(n, int) and n >= 0 for n in shape) or len(shape) > 32:
+        raise UnsafeFileError(f"{where} has a bad shape {shape!r}")
+    return shape, bool(fortran), dtype
 
 
 def load(

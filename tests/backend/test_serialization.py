@@ -78,7 +78,7 @@ def _npy(array):
         (_zip({"manifest.json": _manifest(kind="brain")}), "expected 'test'"),
         (_zip({"manifest.json": _manifest(version=99)}), "unsupported test file version 99"),
         (_zip({"manifest.json": _manifest()}), "missing array"),
-        (_zip({"manifest.json": _manifest(), "arrays/a0.npy": _npy(np.array([{"x": 1}], dtype=object))}), "not a valid array"),
+        (_zip({"manifest.json": _manifest(), "arrays/a0.npy": _npy(np.array([{"x": 1}], dtype=object))}), "forbidden dtype"),
         (_zip({"manifest.json": _manifest(), "arrays/a0.npy": b"garbage"}), "not a valid array"),
     ],
 )

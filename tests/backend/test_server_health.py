@@ -13,7 +13,8 @@ from babbler.server.settings import Settings
 
 
 def _client(tmp_path: Path, dist: Path) -> TestClient:
-    return TestClient(create_app(Settings(db_path=tmp_path / "test.sqlite3", frontend_dist=dist)))
+    return TestClient(create_app(Settings(db_path=tmp_path / "test.sqlite3", frontend_dist=dist,
+                                              public_names=("testserver",))))
 
 
 @pytest.fixture

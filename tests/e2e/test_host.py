@@ -22,8 +22,12 @@ from websockets.sync.client import connect
 
 
 def post_robot(page: Page, strict: StrictServer, name: str) -> dict:
-    """A robot created without any token (creation is open to students); the answer has its token."""
-    response = page.request.post(f"{strict.url}/api/robots", data={"name": name, "learner": "default", "voice": "woman"})
+    """A robot created as a student does, with the class join link's token (a classroom server reserves
+    creation to it and the host); the answer has the robot's own token."""
+    link = page.request.get(f"{strict.url}/api/host/class-link", headers={"Authorization": f"Bearer {strict.host_token}"})
+    assert link.status == 200, link.text()
+    response = page.request.post(f"{strict.url}/api/robots", data={"name": name, "learner": "default", "voice": "woman"},
+                                 headers={"Authorization": f"Bearer {link.json()['token']}"})
     assert response.status == 201, response.text()
     body = response.json()
     assert body["join_path"] == f"/?robot={body['id']}&token={body['token']}"

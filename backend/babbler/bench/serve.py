@@ -5,7 +5,7 @@ What it does, bounded in clients and in time (it stops by itself):
 1. starts a real server, ``python -m babbler serve`` on a free loopback port, in a
    subprocess with a fresh database in a temporary folder, tokens required
    (``BABBLER_REQUIRE_TOKENS=true``) and a host token of its own;
-2. creates ``--clients`` robots over REST, each with its token;
+2. creates ``--clients`` robots over REST with the host token, each getting its own token;
 3. connects one simulated browser per robot over a real WebSocket (the ``websockets``
    client): Hello with the robot's token, then, until the end, microphone frames (kind 2,
    48 kHz int16, one 0.1 s chunk every 0.1 s of a looping vowel — /a/, /i/, /u/, /ae/, /e/
@@ -349,8 +349,8 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
         try:
             pages = []
             for i in range(clients):
-                robot = _request(f"{base}/api/robots", "POST",
-                                 {"name": f"robot {i + 1}", "learner": learner, "seed": i})
+                robot = _request(f"{base}/api/robots", "POST",  # creating needs the host (or class) token here
+                                 {"name": f"robot {i + 1}", "learner": learner, "seed": i}, token=host_token)
                 pages.append(_Client(robot["id"], robot["token"], chunks[VOWELS[i % len(VOWELS)]],
                                      np.random.default_rng(i), 0.0))
             if progress:

@@ -27,13 +27,20 @@ log shows it as ``token=…``). WebSocket: the ``token`` field of the first mess
 Tokens are required unless the server is bound to a loopback address (127.0.0.1, ::1,
 localhost) — one person at home, whom nobody else can reach — or ``BABBLER_REQUIRE_TOKENS``
 says otherwise. On loopback, *only* rule 2 is relaxed: requests without a token act as the
-host would. Creating a robot needs no token either way (each student creates their own)
-unless :attr:`~babbler.server.settings.Settings.open_creation` is false (then it needs the host
-token).
+host would.
+
+**Creating a robot** needs no token where tokens are not required. Where they are, it needs the
+host token or the **class token** (:attr:`Access.class_token`), which the host hands out as the
+class join link ``/#token=<class token>`` (``babbler serve`` prints it; ``GET
+/api/host/class-link``): a student opening it creates their robot and gets its own token. The
+class token opens nothing else — no robot, no host route. It is derived from the host token
+(HMAC-SHA-256), so it changes with it and is never stored.
+:attr:`~babbler.server.settings.Settings.open_creation` overrides either default.
 """
 
 from __future__ import annotations
 
+import base64
 import hashlib
 import hmac
 import secrets
@@ -45,13 +52,15 @@ from babbler.server.ledger import read_token_hash, write_token_hash
 from babbler.server.settings import Settings
 from babbler.store import NotFoundError, Store
 
-__all__ = ["MAX_TOKEN_CHARS", "Access", "Decision", "hash_token", "join_path", "new_token", "token_matches"]
+__all__ = ["MAX_TOKEN_CHARS", "Access", "Decision", "class_token", "hash_token", "join_path", "new_token",
+           "token_matches"]
 
 MAX_TOKEN_CHARS = 256
 _SALT_BYTES = 16
 _SCHEME = "sha256"
+_CLASS_PURPOSE = b"babbler class join link"
 
-Grant = Literal["host", "robot", "open"]
+Grant = Literal["host", "robot", "class", "open"]
 
 
 def new_token() -> str:
@@ -84,6 +93,12 @@ def token_matches(token: str, stored: str | None) -> bool:
     return hmac.compare_digest(digest.encode("ascii"), parts[2].encode("ascii", "replace"))
 
 
+def class_token(host_token: str) -> str:
+    """The class token of ``host_token``: HMAC-SHA-256 of a fixed purpose, URL-safe base64 (43 characters)."""
+    digest = hmac.new(host_token.encode("utf-8"), _CLASS_PURPOSE, hashlib.sha256).digest()
+    return base64.urlsafe_b64encode(digest).rstrip(b"=").decode("ascii")
+
+
 def join_path(robot_id: int, token: str) -> str:
     """The join link's path and query: the page opens robot ``robot_id`` with ``token``."""
     return f"/?robot={robot_id}&token={token}"
@@ -94,8 +109,9 @@ class Decision:
     """The outcome of an access check.
 
     Attributes:
-        grant: "host" (the host token), "robot" (that robot's token), "open" (no token on a
-            server that does not require one), or None when refused.
+        grant: "host" (the host token), "robot" (that robot's token), "class" (the class token:
+            creating only), "open" (no token on a server that does not require one), or None when
+            refused.
         status: 401 (no token where one is required) or 403 (a wrong token) when refused.
         reason: what to tell the client when refused.
     """
@@ -121,8 +137,10 @@ class Access:
     def __init__(self, store: Store, settings: Settings, host_token: str) -> None:
         self.store = store
         self.required = settings.tokens_required
-        self.open_creation = settings.open_creation
+        self.open_creation = settings.creation_open
         self._host = host_token.encode("utf-8")
+        self.class_token = class_token(host_token)
+        self._class = self.class_token.encode("ascii")
         self._hashes: dict[int, str | None] = {}
         self._lock = threading.Lock()
 
@@ -143,10 +161,17 @@ class Access:
         return Decision("open")
 
     def create(self, token: str | None) -> Decision:
-        """May the bearer of ``token`` create a robot?"""
+        """May the bearer of ``token`` create a robot? (The host token, the class token, or anyone where
+        creation is open.)"""
         if self.open_creation:  # no token needed, so a token sent along (a robot's) is not checked
             return Decision("host" if self.is_host(token) else "open")
-        return self.host(token)
+        if token is not None and len(token) <= MAX_TOKEN_CHARS and hmac.compare_digest(token.encode("utf-8"),
+                                                                                      self._class):
+            return Decision("class")
+        decision = self.host(token)
+        if decision.status == 401:
+            return Decision(None, 401, "creating a robot here needs the class join link (the host has it)")
+        return decision
 
     def robot(self, robot_id: int, token: str | None) -> Decision:
         """May the bearer of ``token`` act on robot ``robot_id``? (Blocking: may read the store.)

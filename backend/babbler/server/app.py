@@ -9,17 +9,22 @@ from concurrent.futures import ThreadPoolExecutor
 from contextlib import asynccontextmanager
 from pathlib import Path
 
-from fastapi import FastAPI
-from fastapi.responses import FileResponse, JSONResponse
+from fastapi import FastAPI, Request
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from babbler import __version__
 from babbler.server import routes, ws
+from babbler.server.api_docs import render_docs
 from babbler.server.access import Access
+from babbler.server.doorway import Doorway
 from babbler.server.durability import WalSync
+from babbler.server.hosts import HostPolicy
 from babbler.server.live import LiveHub
 from babbler.server.metrics import Metrics
-from babbler.server.security import SecurityHeaders, redact_access_log
+from babbler.server.security import RequestGuard, SecurityHeaders, redact_access_log
 from babbler.server.settings import Settings
 from babbler.store import Store
 
@@ -38,7 +43,8 @@ tokens and the host view (`/api/host/*`, socket `/ws/host`) need the host token,
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the app: ``/api/*`` routes, the robots' WebSocket at ``/ws/robots/{id}``, the host view's at
-    ``/ws/host``, OpenAPI docs at ``/docs`` and the built page at ``/``.
+    ``/ws/host``, the API reference at ``/docs`` (script-free: :mod:`babbler.server.api_docs`) and its
+    schema at ``/openapi.json``, and the built page at ``/``.
 
     The database (``settings.db_path``) is opened when the app starts (its lifespan) and
     closed when it stops, after every live robot has been checkpointed. The host token is
@@ -67,24 +73,50 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             app.state.hub = app.state.store = app.state.access = None
             workers.shutdown(wait=False, cancel_futures=True)
 
-    app = FastAPI(title="Babbler", version=__version__, description=_DESCRIPTION, docs_url="/docs",
+    # /docs is ours (api_docs): FastAPI's Swagger UI loads its scripts from a CDN.
+    app = FastAPI(title="Babbler", version=__version__, description=_DESCRIPTION, docs_url=None,
                   redoc_url=None, lifespan=lifespan)
     app.state.settings = settings
     app.state.host_token = host_token
     app.state.metrics = metrics
+    app.state.hosts = HostPolicy.from_settings(settings)
+    app.state.doorway = Doorway(settings)
     app.state.store = app.state.hub = app.state.access = None
-    app.add_middleware(SecurityHeaders)
+    app.add_middleware(RequestGuard, policy=app.state.hosts)
+    app.add_middleware(SecurityHeaders)  # added last, so outermost: the guard's refusals get the headers
     redact_access_log()
+
+    app.add_exception_handler(RequestValidationError, _invalid_request)
 
     @app.get("/api/health", tags=["health"])
     def health() -> dict[str, str]:
         """Liveness: the server answers and knows its version."""
         return {"status": "ok", "version": __version__}
 
+    @app.get("/docs", include_in_schema=False)
+    def docs() -> HTMLResponse:
+        return HTMLResponse(render_docs(app.openapi()))
+
     routes.include_all(app)
     app.include_router(ws.router)
     _serve_page(app, settings.frontend_dist)
     return app
+
+
+async def _invalid_request(request: Request, error: Exception) -> JSONResponse:
+    """FastAPI's 422, with text that JSON cannot carry (a lone surrogate the client sent) escaped."""
+    assert isinstance(error, RequestValidationError)
+    return JSONResponse({"detail": _encodable(jsonable_encoder(error.errors()))}, status_code=422)
+
+
+def _encodable(value: object) -> object:
+    if isinstance(value, str):
+        return value.encode("utf-8", "backslashreplace").decode("utf-8")
+    if isinstance(value, list):
+        return [_encodable(item) for item in value]
+    if isinstance(value, dict):
+        return {_encodable(key): _encodable(item) for key, item in value.items()}
+    return value
 
 
 def _serve_page(app: FastAPI, dist: Path) -> None:

@@ -42,6 +42,10 @@ LIMIT_SETTINGS = {
     "brain_unpacked": "BABBLER_MAX_BRAIN_UNPACKED_BYTES",
     "connections": "BABBLER_MAX_CONNECTIONS",
     "connections_per_robot": "BABBLER_MAX_CONNECTIONS_PER_ROBOT",
+    "connections_per_address": "BABBLER_MAX_CONNECTIONS_PER_ADDRESS",
+    "waiting": "BABBLER_MAX_WAITING_SOCKETS",
+    "audio_rate": "BABBLER_MAX_AUDIO_SECONDS_PER_SECOND",
+    "waiting_per_address": "BABBLER_MAX_WAITING_PER_ADDRESS",
 }
 
 

@@ -7,6 +7,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from babbler import learners
+from babbler.store.brain_file import check_name
 
 Voice = Literal["man", "woman", "child"]
 
@@ -24,9 +25,10 @@ class RobotCreate(BaseModel):
     @field_validator("name")
     @classmethod
     def _name(cls, value: str) -> str:
-        value = value.strip()
-        if not value or any(ord(c) < 32 for c in value):
+        value = value.strip(" ")  # only spaces: any other blank is refused below, not silently dropped
+        if not value:
             raise ValueError("the name must be printable text")
+        check_name(value, "the name")
         return value
 
     @field_validator("learner")
@@ -127,6 +129,13 @@ class TokenIssued(BaseModel):
     join_path: str
 
 
+class ClassLink(BaseModel):
+    """The class join link: whoever opens it may create a robot (and nothing else)."""
+
+    token: str = Field(description="the class token (derived from the host token; changes with it)")
+    join_path: str = Field(description='the link, relative to the server: "/#token={token}"')
+
+
 class LimitsPublic(BaseModel):
     """The server's limits (each a setting and a ``BABBLER_*`` variable)."""
 
@@ -144,7 +153,8 @@ class AccessInfo(BaseModel):
 
     tokens_required: bool = Field(description="whether every robot route and socket needs a token "
                                   "(false only on a server bound to a loopback address)")
-    open_creation: bool = Field(description="whether a robot can be created without the host token")
+    open_creation: bool = Field(description="whether a robot can be created without the host token or the class "
+                                            "join link's token")
     robots: int = Field(description="robots on the server now")
     limits: LimitsPublic
 

@@ -75,7 +75,12 @@ class _Message(BaseModel):
 
 
 # ------------------------------------------------------------------ client → server
-class Hello(_Message):
+class _ClientMessage(_Message):
+    # Strict: a number is a JSON number ("1" and true are not 1), as the schema says.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+class Hello(_ClientMessage):
     """First message of a connection: the page's protocol version and its token."""
 
     type: Literal["hello"] = "hello"
@@ -85,7 +90,7 @@ class Hello(_Message):
         "bound to a loopback address (GET /api/access says)"))
 
 
-class RewardMessage(_Message):
+class RewardMessage(_ClientMessage):
     """A reward for one utterance, named by its id (late rewards included)."""
 
     type: Literal["reward"] = "reward"
@@ -94,21 +99,21 @@ class RewardMessage(_Message):
     request_id: int | None = Field(None, ge=0, le=2**53, description="echoed in the acknowledgement")
 
 
-class UndoMessage(_Message):
+class UndoMessage(_ClientMessage):
     """Take back the last reward this connection gave (if the learner has not moved on)."""
 
     type: Literal["undo"] = "undo"
     request_id: int | None = Field(None, ge=0, le=2**53)
 
 
-class ControlMessage(_Message):
+class ControlMessage(_ClientMessage):
     """Pause or resume the robot's ticks."""
 
     type: Literal["control"] = "control"
     action: Literal["pause", "resume"]
 
 
-class TeacherMessage(_Message):
+class TeacherMessage(_ClientMessage):
     """Who teaches: ``human`` (rewards from the page, context from the microphone) or a
     synthetic teacher (``stage2`` or ``listening``) running the classroom demo."""
 
@@ -119,7 +124,7 @@ class TeacherMessage(_Message):
     abstain_rate: float = Field(0.0, ge=0.0, le=1.0)
 
 
-class PacingMessage(_Message):
+class PacingMessage(_ClientMessage):
     """How ticks follow each other (see :class:`babbler.brain.session.Pacing`)."""
 
     type: Literal["pacing"] = "pacing"

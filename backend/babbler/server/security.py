@@ -1,4 +1,19 @@
-"""Security headers on every HTTP response, and tokens kept out of the access log.
+"""Security headers on every HTTP response, the host and cross-site checks of every request, and
+tokens kept out of the access log.
+
+:class:`RequestGuard` (a plain ASGI middleware, inside :class:`SecurityHeaders` so that its
+refusals carry the headers too) checks every request and socket before any route sees it:
+
+- ``Host`` must name this server (:class:`~babbler.server.hosts.HostPolicy`): otherwise 421
+  (a socket is closed with code 1008 before it is accepted, which a browser sees as a failed
+  handshake). This defeats DNS rebinding;
+- a state-changing request (``POST``, ``PUT``, ``PATCH``, ``DELETE``) must not come from
+  another site: a ``Sec-Fetch-Site`` other than ``same-origin`` or ``none`` (typed in the
+  address bar), or an ``Origin`` the policy refuses, gets 403. A request without either
+  header is not from a browser, and passes;
+- a state-changing request may not carry a form or plain text (the body types a cross-site
+  ``<form>`` or a preflight-free ``fetch`` can send): 415. No route takes them; each route
+  checks for the one type it reads (JSON, or a brain file's ``application/octet-stream``).
 
 :class:`SecurityHeaders` (a plain ASGI middleware) sets, on every response of the app:
 
@@ -10,39 +25,44 @@
   ``style-src 'self'`` blocks (checked in Chromium: "Applying inline style violates the
   following Content Security Policy directive", from plotly.min.js, and the end-to-end tests
   fail on it). The page's worklet module comes from ``/assets`` (``script-src 'self'``).
-  The OpenAPI pages ``/docs`` get :data:`DOCS_POLICY` (FastAPI's Swagger UI is one inline
-  script plus files from cdn.jsdelivr.net);
+  The API reference ``/docs`` (:mod:`babbler.server.api_docs`) runs no script and gets the
+  same policy;
 - ``X-Content-Type-Options: nosniff``, ``Referrer-Policy: no-referrer`` (a join link's token
-  never leaks in a Referer), ``X-Frame-Options: DENY``.
+  never leaks in a Referer), ``X-Frame-Options: DENY``;
+
+and answers an unhandled error with a JSON 500 that carries them too (then lets the error
+reach the server's log).
 
 :func:`redact_access_log` rewrites ``token=<secret>`` in uvicorn's access log lines as
-``token=…`` (a token may ride on a URL, see :mod:`babbler.server.access`).
+``token=…`` (a token may ride on a URL, see :mod:`babbler.server.access`), whatever the case
+or percent-encoding of the parameter's name (``?%74oken=`` is ``?token=`` to the server).
 """
 
 from __future__ import annotations
 
+import json
 import logging
 import re
 from typing import Any
+from urllib.parse import unquote_plus
 
-from starlette.datastructures import MutableHeaders
+from starlette.datastructures import Headers, MutableHeaders
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-__all__ = ["DOCS_PATHS", "DOCS_POLICY", "PAGE_POLICY", "SecurityHeaders", "redact_access_log"]
+from babbler.server.hosts import HostPolicy
+
+__all__ = ["PAGE_POLICY", "RequestGuard", "SecurityHeaders", "media_type",
+           "redact_access_log"]
 
 PAGE_POLICY = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
                "connect-src 'self' ws: wss:; img-src 'self' data: blob:; media-src 'self' blob:; "
                "worker-src 'self' blob:; frame-ancestors 'none'; base-uri 'none'")
-DOCS_POLICY = ("default-src 'self'; script-src 'self' 'unsafe-inline' https://cdn.jsdelivr.net; "
-               "style-src 'self' 'unsafe-inline' https://cdn.jsdelivr.net; img-src 'self' data: "
-               "https://fastapi.tiangolo.com; connect-src 'self'; frame-ancestors 'none'; base-uri 'none'")
-DOCS_PATHS = frozenset({"/docs", "/docs/oauth2-redirect"})
 _FIXED = {
     "X-Content-Type-Options": "nosniff",
     "Referrer-Policy": "no-referrer",
     "X-Frame-Options": "DENY",
 }
-_TOKEN_IN_URL = re.compile(r"(?i)([?&]token=)[^&#\s\"]*")
+_QUERY = re.compile(r"\?[^#\s\"]*")
 
 
 class SecurityHeaders:
@@ -55,17 +75,87 @@ class SecurityHeaders:
         if scope["type"] != "http":
             await self.app(scope, receive, send)
             return
-        policy = DOCS_POLICY if scope.get("path") in DOCS_PATHS else PAGE_POLICY
+        started = False
 
         async def send_with_headers(message: Message) -> None:
+            nonlocal started
             if message["type"] == "http.response.start":
+                started = True
                 headers = MutableHeaders(scope=message)
-                headers["Content-Security-Policy"] = policy
+                headers["Content-Security-Policy"] = PAGE_POLICY
                 for name, value in _FIXED.items():
                     headers[name] = value
             await send(message)
 
-        await self.app(scope, receive, send_with_headers)
+        try:
+            await self.app(scope, receive, send_with_headers)
+        except Exception:
+            # The server's own error page would go out without the headers: answer first, then let
+            # the error reach the server's log.
+            if not started:
+                await _answer(send_with_headers, 500, "the server failed to handle this request")
+            raise
+
+
+UNSAFE_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
+FORM_TYPES = frozenset({"application/x-www-form-urlencoded", "multipart/form-data", "text/plain"})
+SAME_SITE_FETCHES = frozenset({"same-origin", "none"})
+CLOSE_POLICY = 1008
+
+
+def media_type(content_type: str | None) -> str | None:
+    """The media type of a ``Content-Type`` header, lower case without parameters (None: no header)."""
+    if content_type is None:
+        return None
+    return content_type.split(";", 1)[0].strip().lower()
+
+
+class RequestGuard:
+    """ASGI middleware: the host, cross-site and form checks above on every request and socket.
+
+    Args:
+        app: the application it guards.
+        policy: the names and origins of this server.
+    """
+
+    def __init__(self, app: ASGIApp, policy: HostPolicy) -> None:
+        self.app = app
+        self.policy = policy
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] not in ("http", "websocket"):
+            await self.app(scope, receive, send)
+            return
+        headers = Headers(scope=scope)
+        refusal = self._refusal(scope, headers)
+        if refusal is None:
+            await self.app(scope, receive, send)
+        elif scope["type"] == "websocket":
+            await send({"type": "websocket.close", "code": CLOSE_POLICY, "reason": refusal[1]})
+        else:
+            await _answer(send, *refusal)
+
+    def _refusal(self, scope: Scope, headers: Headers) -> tuple[int, str] | None:
+        """(status, reason) when the request is refused, else None."""
+        if not self.policy.host_allowed(headers.get("host")):
+            return 421, "this server does not answer to that host name (see BABBLER_PUBLIC_NAMES)"
+        if scope["type"] != "http" or scope.get("method") not in UNSAFE_METHODS:
+            return None
+        fetch_site = headers.get("sec-fetch-site")
+        if fetch_site is not None and fetch_site.strip().lower() not in SAME_SITE_FETCHES:
+            return 403, f"a {fetch_site} request may not change anything here"
+        if not self.policy.origin_allowed(headers.get("origin")):
+            return 403, "requests from that origin may not change anything here"
+        if media_type(headers.get("content-type")) in FORM_TYPES:
+            return 415, "this server takes no forms or plain text: send JSON or a brain file"
+        return None
+
+
+async def _answer(send: Send, status: int, reason: str) -> None:
+    body = json.dumps({"detail": reason}).encode()
+    await send({"type": "http.response.start", "status": status,
+                "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode())]})
+    await send({"type": "http.response.body", "body": body})
 
 
 class _RedactTokens(logging.Filter):
@@ -78,7 +168,17 @@ class _RedactTokens(logging.Filter):
 
 
 def _redact(value: Any) -> Any:
-    return _TOKEN_IN_URL.sub(r"\1…", value) if isinstance(value, str) else value
+    return _QUERY.sub(_redact_query, value) if isinstance(value, str) else value
+
+
+def _redact_query(match: re.Match[str]) -> str:
+    """The query with the value of every parameter named ``token`` once decoded (``%74oken``, ``TOKEN``) as …"""
+    pairs = match.group(0)[1:].split("&")
+    for index, pair in enumerate(pairs):
+        key, equals, _ = pair.partition("=")
+        if equals and unquote_plus(key).strip().lower() == "token":
+            pairs[index] = f"{key}=…"
+    return "?" + "&".join(pairs)
 
 
 def redact_access_log() -> None:

@@ -27,6 +27,10 @@ class Settings:
         allowed_origins: browser origins (``"http://host:port"``) allowed to open a robot's
             WebSocket besides the server's own; a request without an Origin header (a
             non-browser client) is always allowed.
+        public_names: host names (no scheme, no port) by which browsers reach this server besides
+            its loopback names and bound address (``BABBLER_PUBLIC_NAMES``, comma-separated), e.g.
+            ``babbler.school.example``. A request or socket whose ``Host`` is on no list is
+            refused, and so is a page whose ``Origin`` is on none (see :mod:`babbler.server.hosts`).
         max_message_bytes: largest WebSocket message (text or binary) a page may send;
             bigger ones are answered with an ``ErrorMessage`` "too_large" and dropped.
         max_messages_per_second: each connection's token bucket refills this many
@@ -43,15 +47,25 @@ class Settings:
         teacher: who teaches a new live session: "human", "stage2" or "listening".
         voice_rms: microphone chunks whose RMS (full scale 1.0) reaches this count as the
             teacher's voice; 0.01 is -40 dBFS, well above a quiet room through a laptop mic.
-        hello_timeout: seconds a new connection has to send its Hello.
+        hello_timeout: seconds a new connection has to send its Hello (the page sends it at once).
+        max_audio_seconds_per_second: seconds of microphone audio a connection may send per second
+            of wall time (a token bucket holding twice as much); frames beyond are dropped with a
+            "rate_limited" error. A page sends one second per second.
+        max_waiting_sockets: connections waiting for their Hello at once (they hold no connection
+            slot; see :mod:`babbler.server.doorway`); one more is refused (code 1013).
+        max_waiting_per_address: of those, from one client address (loopback excepted).
+        max_connections_per_address: connections past their Hello from one client address
+            (loopback excepted); one more is refused (code 1013).
 
         require_tokens: whether every robot route and socket needs a token (see
             :mod:`babbler.server.access`). None (the default) decides from ``host``: optional on a
             loopback address (one person at home), mandatory on any other (a classroom).
         host_token: the teacher's token (host view, robot list, import, any robot); at least 16
             characters. None: a fresh random one each start (``babbler serve`` prints it).
-        open_creation: whether anyone who reaches the page may create a robot (each student
-            makes their own); False: creating needs the host token.
+        open_creation: whether anyone who reaches the page may create a robot; False: creating
+            needs the host token or the class join link's token (see :mod:`babbler.server.access`).
+            None (the default) decides from :attr:`tokens_required`: open where tokens are not
+            required, reserved where they are (:attr:`creation_open`).
         max_robots: robots the database may hold; creating or importing more is refused (409).
         max_connections: WebSocket connections open at once, robot and host pages together;
             one more is closed with code 1013.
@@ -82,6 +96,7 @@ class Settings:
     db_path: Path = field(default_factory=lambda: DEFAULT_DB)
     frontend_dist: Path = field(default_factory=lambda: FRONTEND_DIST)
     allowed_origins: tuple[str, ...] = ()
+    public_names: tuple[str, ...] = ()
     max_message_bytes: int = 256 * 1024
     max_messages_per_second: int = 100
     flood_disconnect_after: int = 5000
@@ -92,14 +107,18 @@ class Settings:
     turn_timeout: float = 3.0
     teacher: str = "human"
     voice_rms: float = 0.01
-    hello_timeout: float = 10.0
+    hello_timeout: float = 3.0
+    max_audio_seconds_per_second: float = 2.0
+    max_waiting_sockets: int = 64
+    max_waiting_per_address: int = 8
+    max_connections_per_address: int = 32
     require_tokens: bool | None = None
     host_token: str | None = field(default=None, repr=False)
-    open_creation: bool = True
+    open_creation: bool | None = None
     max_robots: int = 200
     max_connections: int = 300
     max_connections_per_robot: int = 4
-    max_brain_unpacked_bytes: int = 512 * 1024 * 1024
+    max_brain_unpacked_bytes: int = 256 * 1024 * 1024
     reconnect_grace: float = 30.0
     host_update_seconds: float = 1.0
     host_curve_points: int = 60
@@ -112,10 +131,12 @@ class Settings:
         object.__setattr__(self, "db_path", Path(self.db_path))
         object.__setattr__(self, "frontend_dist", Path(self.frontend_dist))
         object.__setattr__(self, "allowed_origins", tuple(o.rstrip("/").lower() for o in self.allowed_origins))
+        object.__setattr__(self, "public_names", tuple(_public_name(n) for n in self.public_names))
         for name in ("max_message_bytes", "max_messages_per_second", "flood_disconnect_after",
                      "max_brain_file_bytes", "checkpoint_every", "max_robots", "max_connections",
                      "max_connections_per_robot", "max_brain_unpacked_bytes", "host_curve_points",
-                     "worker_threads"):
+                     "worker_threads", "max_waiting_sockets", "max_waiting_per_address",
+                     "max_connections_per_address"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
@@ -137,14 +158,19 @@ class Settings:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be > 0 seconds, got {value!r}")
+        if not (math.isfinite(self.max_audio_seconds_per_second) and 1 <= self.max_audio_seconds_per_second <= 60):
+            raise ValueError(f"max_audio_seconds_per_second must be between 1 and 60, got "
+                             f"{self.max_audio_seconds_per_second!r}")
         if not (math.isfinite(self.voice_rms) and 0 < self.voice_rms < 1):
             raise ValueError(f"voice_rms must be in (0, 1), got {self.voice_rms!r}")
         if not (math.isfinite(self.reconnect_grace) and 0 <= self.reconnect_grace <= 3600):
             raise ValueError(f"reconnect_grace must be between 0 and 3600 seconds, got {self.reconnect_grace!r}")
         if not (math.isfinite(self.host_update_seconds) and 0.05 <= self.host_update_seconds <= 60):
             raise ValueError(f"host_update_seconds must be between 0.05 and 60, got {self.host_update_seconds!r}")
-        if self.require_tokens is not None and not isinstance(self.require_tokens, bool):
-            raise ValueError(f"require_tokens must be true, false or None (auto), got {self.require_tokens!r}")
+        for name in ("require_tokens", "open_creation"):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, bool):
+                raise ValueError(f"{name} must be true, false or None (auto), got {value!r}")
         if self.host_token is not None and (not isinstance(self.host_token, str) or len(self.host_token) < 16
                                             or len(self.host_token) > 256 or not self.host_token.isprintable()
                                             or " " in self.host_token):
@@ -161,10 +187,16 @@ class Settings:
         None, true unless the server is bound to a loopback address."""
         return (not self.loopback) if self.require_tokens is None else self.require_tokens
 
+    @property
+    def creation_open(self) -> bool:
+        """Whether a robot may be created without the host or class token: :attr:`open_creation`, or
+        when it is None, true unless tokens are required."""
+        return (not self.tokens_required) if self.open_creation is None else self.open_creation
+
     @classmethod
     def from_env(cls, **overrides: object) -> "Settings":
         """Settings from ``BABBLER_<FIELD>`` variables (``BABBLER_DB`` for ``db_path``,
-        ``BABBLER_ALLOWED_ORIGINS`` comma-separated), with explicit overrides winning."""
+        ``BABBLER_ALLOWED_ORIGINS`` and ``BABBLER_PUBLIC_NAMES`` comma-separated), with explicit overrides winning."""
         values: dict[str, Any] = {}
         for spec in fields(cls):
             variable = "BABBLER_DB" if spec.name == "db_path" else f"BABBLER_{spec.name.upper()}"
@@ -184,11 +216,27 @@ def is_loopback(host: str) -> bool:
         return False
 
 
+def _public_name(name: str) -> str:
+    cleaned = name.strip().strip("[]").rstrip(".").lower()
+    if not cleaned or not cleaned.isascii() or any(c in cleaned for c in "/@?#% ") or (
+            ":" in cleaned and not _is_address(cleaned)):
+        raise ValueError(f"public_names holds host names without scheme or port, got {name!r}")
+    return cleaned
+
+
+def _is_address(text: str) -> bool:
+    try:
+        ipaddress.ip_address(text)
+    except ValueError:
+        return False
+    return True
+
+
 def _parse(name: str, text: str) -> Any:
     defaults = Settings.__dataclass_fields__[name].default
     if name in ("db_path", "frontend_dist"):
         return Path(text)
-    if name == "require_tokens":
+    if name in ("require_tokens", "open_creation"):
         lowered = text.strip().lower()
         if lowered in ("", "auto"):
             return None
@@ -196,10 +244,10 @@ def _parse(name: str, text: str) -> Any:
             return True
         if lowered in ("0", "false", "no", "off"):
             return False
-        raise ValueError(f"BABBLER_REQUIRE_TOKENS={text!r} must be true, false or auto")
+        raise ValueError(f"BABBLER_{name.upper()}={text!r} must be true, false or auto")
     if name == "host_token":
         return text.strip() or None
-    if name == "allowed_origins":
+    if name in ("allowed_origins", "public_names"):
         return tuple(part.strip() for part in text.split(",") if part.strip())
     try:
         if isinstance(defaults, bool):

@@ -4,14 +4,20 @@
 Every connection goes through the same gates, in order, and nothing a page sends can stop
 the robot or touch its brain except the messages of the protocol:
 
-1. **Origin.** A browser's Origin must be the server's own (same host and port as the
-   request's Host) or one of :attr:`Settings.allowed_origins`; otherwise the socket is
-   accepted only to be closed with code 1008. No Origin header means a non-browser client
-   (a script, the latency bench): allowed. (Cross-site WebSocket hijacking needs a
-   browser, and browsers always send Origin.)
-2. **Room.** More than :attr:`Settings.max_connections` sockets open at once (robot and
-   host pages together): closed with code 1013 (try again later).
-3. **Robot.** An unknown robot: closed with code 4404.
+1. **Host and origin.** A ``Host`` that does not name this server is refused before the
+   socket is accepted (:class:`~babbler.server.security.RequestGuard`). A browser's Origin
+   must pass :meth:`HostPolicy.origin_allowed <babbler.server.hosts.HostPolicy.origin_allowed>`
+   (a host on the server's list, never merely the Host the client sent); otherwise the socket
+   is accepted only to be closed with code 1008. No Origin header means a non-browser client
+   (a script, the latency bench): allowed. (Cross-site WebSocket hijacking needs a browser,
+   and browsers always send Origin.)
+2. **Doorway.** Until its Hello a socket holds no connection slot: it waits in the doorway
+   (:mod:`babbler.server.doorway`), which takes :attr:`Settings.max_waiting_sockets` at once
+   and :attr:`Settings.max_waiting_per_address` per client address; one more gets "refused"
+   and code 1013.
+3. **Robot.** An unknown robot: closed with code 4404 — at once where tokens are not required,
+   and only after the token check (5) where they are, so that a stranger cannot learn which
+   robots exist.
 4. **Hello.** The first message must be :class:`~babbler.server.protocol.Hello` within
    :attr:`Settings.hello_timeout` (else code 1008); another message first gets an
    ``ErrorMessage`` "protocol" and the page may still say hello. A wrong protocol version
@@ -21,8 +27,10 @@ the robot or touch its brain except the messages of the protocol:
    are not required. Refused: an ``ErrorMessage`` "refused", then code 4401 (no token) or
    4403 (a token that does not open this robot). The token is only ever read from the
    Hello, never from the socket's URL.
-6. **Robot's room.** A robot with :attr:`Settings.max_connections_per_robot` pages already:
-   "refused", then code 1013. Then :class:`Welcome`, and the robot's broadcasts.
+6. **Room.** Past its token, a socket takes one of the :attr:`Settings.max_connections` slots
+   (robot and host pages together), :attr:`Settings.max_connections_per_address` at most per
+   client address, and a robot's page one of its :attr:`Settings.max_connections_per_robot`:
+   otherwise "refused", then code 1013. Then :class:`Welcome`, and the robot's broadcasts.
 7. **Flood control.** A token bucket per connection (:attr:`Settings.max_messages_per_second`
    per second, the same burst): excess messages are dropped, with at most one
    "rate_limited" error a second; a connection with more than
@@ -31,7 +39,9 @@ the robot or touch its brain except the messages of the protocol:
 9. **Validation.** Text frames: JSON ("bad_json" otherwise), then the pydantic
    ``client_message_adapter`` ("bad_message" naming each wrong field or the unknown type).
    Binary frames: :func:`~babbler.server.protocol.decode_audio`, only kind 2 (microphone)
-   and only rates the ear takes ("bad_audio" with the reason otherwise).
+   and only rates the ear takes ("bad_audio" with the reason otherwise), and at most
+   :attr:`Settings.max_audio_seconds_per_second` seconds of audio per second of wall time
+   (:class:`_AudioBudget`: beyond, dropped with at most one "rate_limited" error a second).
 
 Each error is answered with an :class:`ErrorMessage` and the connection carries on. Every limit
 hit is also a WARNING line on the logger ``babbler.server`` (:meth:`~babbler.server.metrics.Metrics.limit`).
@@ -52,13 +62,13 @@ import time
 from collections import deque
 from collections.abc import Callable
 from functools import partial
-from urllib.parse import urlsplit
 
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
 from babbler.server import board
 from babbler.server.access import Access
+from babbler.server.doorway import Doorway, Refusal
 from babbler.server.live import LiveHub, LiveSession
 from babbler.server.live.hub import RobotFull
 from babbler.server.live.session import UNDO_KEPT
@@ -81,7 +91,7 @@ from babbler.server.protocol import (
 from babbler.server.settings import Settings
 from babbler.store import NotFoundError
 
-__all__ = ["CLOSE_FULL", "CLOSE_NO_TOKEN", "CLOSE_WRONG_TOKEN", "SocketPeer", "origin_allowed", "router"]
+__all__ = ["CLOSE_FULL", "CLOSE_NO_TOKEN", "CLOSE_WRONG_TOKEN", "SocketPeer", "router"]
 
 log = logging.getLogger(__name__)
 
@@ -95,31 +105,6 @@ CLOSE_WRONG_TOKEN = 4403
 CLOSE_FULL = 1013
 FLOOD_WINDOW_S = 10.0
 SEND_QUEUE = 512  # messages waiting for a slow page; beyond, new ones are dropped for it
-_DEFAULT_PORTS = {"http": 80, "ws": 80, "https": 443, "wss": 443}
-
-
-def origin_allowed(origin: str | None, host: str | None, scheme: str, allowed: tuple[str, ...]) -> bool:
-    """Whether a browser at ``origin`` may connect to this server (reached as ``host`` over ``scheme``).
-
-    ``origin`` None (no header) is a non-browser client: allowed. Otherwise the origin's
-    host and port (default ports filled in) must equal the Host header's, or the origin must
-    be listed in ``allowed`` (lower case, no trailing slash).
-    """
-    if origin is None:
-        return True
-    origin = origin.strip().rstrip("/").lower()
-    if origin in allowed:
-        return True
-    try:
-        parsed = urlsplit(origin)
-        origin_port = parsed.port or _DEFAULT_PORTS.get(parsed.scheme)
-        served = urlsplit(f"//{host or ''}")
-        served_port = served.port or _DEFAULT_PORTS.get(scheme)
-    except ValueError:  # a malformed port
-        return False
-    if parsed.scheme not in ("http", "https") or not parsed.hostname or not served.hostname:
-        return False
-    return (parsed.hostname, origin_port) == (served.hostname.lower(), served_port)
 
 
 class SocketPeer:
@@ -313,15 +298,77 @@ async def refuse(peer: SocketPeer, status: int, reason: str) -> None:
     await peer.close(CLOSE_NO_TOKEN if status == 401 else CLOSE_WRONG_TOKEN, reason)
 
 
+async def _exists(hub: LiveHub, robot_id: int) -> bool:
+    if not 0 <= robot_id <= 2**63 - 1:
+        return False
+    try:
+        await asyncio.to_thread(hub.store.get_robot, robot_id)
+    except NotFoundError:
+        return False
+    return True
+
+
+class _Place:
+    """A socket's place: one of the doorway's while it has not said Hello, then one of the server's
+    connections (see :mod:`babbler.server.doorway`)."""
+
+    def __init__(self, websocket: WebSocket, hub: LiveHub) -> None:
+        self.hub = hub
+        self.doorway: Doorway = websocket.app.state.doorway
+        self.address = websocket.client.host if websocket.client else "?"
+        self.held = False
+
+    async def greet(self, websocket: WebSocket, peer: SocketPeer, gate: _Gate, settings: Settings) -> Hello | None:
+        """The socket's Hello, read while it waits in the doorway (None after closing it)."""
+        refusal = self.doorway.enter(self.address)
+        if refusal is not None:
+            await self._refuse(peer, refusal)
+            return None
+        try:
+            return await read_hello(websocket, peer, gate, settings)
+        finally:
+            self.doorway.leave(self.address)
+
+    async def take(self, peer: SocketPeer) -> bool:
+        """Take a connection slot (past the Hello and the token); False after closing the socket (1013)."""
+        refusal = self.doorway.admit(self.address)
+        if refusal is not None:
+            await self._refuse(peer, refusal)
+            return False
+        if not self.hub.open_connection():
+            self.doorway.release(self.address)
+            peer.error("refused", "the server has its maximum of connections; try again later")
+            await peer.close(CLOSE_FULL, "the server has its maximum of connections")
+            return False
+        self.held = True
+        return True
+
+    def give_back(self) -> None:
+        if self.held:
+            self.held = False
+            self.hub.close_connection()
+            self.doorway.release(self.address)
+
+    async def _refuse(self, peer: SocketPeer, refusal: Refusal) -> None:
+        self.hub.metrics.limit(refusal.limit, refusal.reason)
+        peer.error("refused", refusal.reason)
+        await peer.close(CLOSE_FULL, refusal.reason)
+
+
 async def _handshake(websocket: WebSocket, peer: SocketPeer, gate: _Gate, hub: LiveHub, robot_id: int,
-                     settings: Settings, access: Access) -> LiveSession | None:
-    hello = await read_hello(websocket, peer, gate, settings)
+                     settings: Settings, access: Access, place: _Place) -> LiveSession | None:
+    hello = await place.greet(websocket, peer, gate, settings)
     if hello is None:
         return None
     decision = await asyncio.to_thread(access.robot, robot_id, hello.token)
     if not decision.allowed:
         hub.metrics.refused("robot socket", f"robot {robot_id} ({gate.who}): {decision.reason}")
         await refuse(peer, decision.status, decision.reason)
+        return None
+    if not await place.take(peer):
+        return None
+    if not await _exists(hub, robot_id):
+        await peer.close(CLOSE_UNKNOWN_ROBOT, f"robot {robot_id} does not exist")
         return None
     try:
         return await hub.join(robot_id, peer)
@@ -352,7 +399,29 @@ async def _dispatch_text(text: str, peer: SocketPeer, session: LiveSession, rece
         await session.set_pacing(parsed.mode, parsed.tick_seconds)
 
 
-def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_samples: int) -> None:
+class _AudioBudget:
+    """Seconds of microphone audio one connection may still send: refilled at
+    :attr:`Settings.max_audio_seconds_per_second`, holding twice that (a token bucket). It bounds the
+    ear's work per page, whatever the frames' sample rate: 256 KiB at 4 kHz is 33 s of audio."""
+
+    def __init__(self, settings: Settings) -> None:
+        self.rate = settings.max_audio_seconds_per_second
+        self.capacity = 2.0 * self.rate
+        self.level = self.capacity
+        self.stamp = time.monotonic()
+
+    def take(self, seconds: float) -> bool:
+        now = time.monotonic()
+        self.level = min(self.capacity, self.level + (now - self.stamp) * self.rate)
+        self.stamp = now
+        if seconds > self.level:
+            return False
+        self.level -= seconds
+        return True
+
+
+def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_samples: int, gate: _Gate,
+                    budget: _AudioBudget) -> None:
     try:
         kind, utterance_id, sample_rate, samples = decode_audio(frame, max_samples)
     except AudioFrameError as error:
@@ -361,6 +430,11 @@ def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_sa
     if kind != KIND_MICROPHONE:
         peer.error("bad_audio", f"a page may send only microphone audio (kind {KIND_MICROPHONE}), not kind {kind}")
         return
+    if not budget.take(len(samples) / sample_rate):
+        if gate.should_report():
+            gate.metrics.limit("audio_rate", f"{gate.who}: more than {budget.rate:g} s of audio per second")
+            peer.error("rate_limited", f"more than {budget.rate:g} seconds of audio per second: audio is being dropped")
+        return
     try:
         session.hear(samples, sample_rate, echo=utterance_id != 0)
     except ValueError as error:
@@ -368,22 +442,18 @@ def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_sa
 
 
 async def _open(websocket: WebSocket) -> tuple[Settings, LiveHub, Access] | None:
-    """Accept a socket and pass the gates every socket shares: origin (1008), a started server
-    (1011) and room for one more connection (1013). None when the socket was closed; otherwise
-    the caller holds a connection slot and must call ``hub.close_connection()``."""
+    """Accept a socket and pass the gates every socket shares before its Hello: origin (1008) and a
+    started server (1011). None when the socket was closed. (It takes a connection slot only past
+    its Hello: :class:`_Place`.)"""
     settings: Settings = websocket.app.state.settings
     hub: LiveHub | None = getattr(websocket.app.state, "hub", None)
     access: Access | None = getattr(websocket.app.state, "access", None)
     await websocket.accept()
-    if not origin_allowed(websocket.headers.get("origin"), websocket.headers.get("host"), websocket.url.scheme,
-                          settings.allowed_origins):
+    if not websocket.app.state.hosts.origin_allowed(websocket.headers.get("origin")):
         await websocket.close(code=CLOSE_POLICY, reason="origin not allowed")
         return None
     if hub is None or access is None:
         await websocket.close(code=1011, reason="the server is not started")
-        return None
-    if not hub.open_connection():
-        await websocket.close(code=CLOSE_FULL, reason="the server has its maximum of connections")
         return None
     return settings, hub, access
 
@@ -395,29 +465,27 @@ async def robot_socket(websocket: WebSocket, robot_id: int) -> None:
     if opened is None:
         return
     settings, hub, access = opened
+    place = _Place(websocket, hub)
     try:
-        await _serve_robot(websocket, robot_id, settings, hub, access)
+        await _serve_robot(websocket, robot_id, settings, hub, access, place)
     finally:
-        hub.close_connection()
+        place.give_back()
 
 
 async def _serve_robot(websocket: WebSocket, robot_id: int, settings: Settings, hub: LiveHub,
-                       access: Access) -> None:
-    if not 0 <= robot_id <= 2**63 - 1:
-        await websocket.close(code=CLOSE_UNKNOWN_ROBOT, reason=f"robot {robot_id} does not exist")
-        return
-    try:
-        await asyncio.to_thread(hub.store.get_robot, robot_id)
-    except NotFoundError:
+                       access: Access, place: _Place) -> None:
+    # Where tokens are required, only a page whose token opens the robot learns whether it exists.
+    if not access.required and not await _exists(hub, robot_id):
         await websocket.close(code=CLOSE_UNKNOWN_ROBOT, reason=f"robot {robot_id} does not exist")
         return
     client = websocket.client.host if websocket.client else "?"
     peer = SocketPeer(websocket)
     gate = _Gate(settings, hub.metrics, f"robot {robot_id} socket from {client}")
     max_samples = max(0, (settings.max_message_bytes - AUDIO_HEADER.size) // 2)
+    budget = _AudioBudget(settings)
     session: LiveSession | None = None
     try:
-        session = await _handshake(websocket, peer, gate, hub, robot_id, settings, access)
+        session = await _handshake(websocket, peer, gate, hub, robot_id, settings, access, place)
         while session is not None:
             message = await _receive(websocket)
             received = time.perf_counter()
@@ -427,7 +495,7 @@ async def _serve_robot(websocket: WebSocket, robot_id: int, settings: Settings, 
                 if message.get("text") is not None:
                     await _dispatch_text(message["text"], peer, session, received)
                 elif message.get("bytes") is not None:
-                    _dispatch_audio(message["bytes"], peer, session, max_samples)
+                    _dispatch_audio(message["bytes"], peer, session, max_samples, gate, budget)
             except Exception:
                 log.exception("robot %s: a message could not be handled", robot_id)
                 peer.error("internal", "the server could not handle that message; the robot carries on")
@@ -443,13 +511,15 @@ async def host_socket(websocket: WebSocket) -> None:
     not required), a :class:`~babbler.server.models.HostSnapshot` (the JSON of ``GET /api/host/robots``)
     at once and then every :attr:`Settings.host_update_seconds`. The page sends nothing after
     its Hello (anything else gets an ``ErrorMessage`` "protocol"). Same gates as a robot's socket:
-    origin (1008), room (1013), hello (1008/1002), token ("refused", then 4401/4403), flood, size.
+    origin (1008), doorway (1013), hello (1008/1002), token ("refused", then 4401/4403), room
+    (1013), flood, size.
     """
     opened = await _open(websocket)
     if opened is None:
         return
     settings, hub, access = opened
-    client = websocket.client.host if websocket.client else "?"
+    place = _Place(websocket, hub)
+    client = place.address
     peer = SocketPeer(websocket)
     gate = _Gate(settings, hub.metrics, f"host socket from {client}")
     sender: asyncio.Task | None = None
@@ -464,13 +534,15 @@ async def host_socket(websocket: WebSocket) -> None:
             await asyncio.sleep(settings.host_update_seconds)
 
     try:
-        hello = await read_hello(websocket, peer, gate, settings)
+        hello = await place.greet(websocket, peer, gate, settings)
         if hello is None:
             return
         decision = access.host(hello.token)
         if not decision.allowed:
             hub.metrics.refused("host socket", f"from {client}: {decision.reason}")
             await refuse(peer, decision.status, decision.reason)
+            return
+        if not await place.take(peer):
             return
         sender = asyncio.create_task(send_snapshots(), name="host-view")
         while True:
@@ -480,7 +552,7 @@ async def host_socket(websocket: WebSocket) -> None:
     except WebSocketDisconnect:
         pass
     finally:
-        hub.close_connection()
+        place.give_back()
         hub.release(None, peer, partial(_stop_host_view, sender, peer))
 
 

@@ -21,7 +21,7 @@ from typing import Any
 
 from babbler import serialization
 from babbler.store.errors import BrainFileError
-from babbler.store.records import Robot, check_count, check_text, encode_json
+from babbler.store.records import Robot, check_count, check_shown_text, check_text, encode_json
 
 BRAIN_FILE_KIND = "brain"
 BRAIN_FILE_VERSION = 1
@@ -130,10 +130,12 @@ def _check_tree(tree: Any) -> BrainFile:
 
 
 def check_name(value: Any, name: str) -> None:
-    """A non-empty string of at most :data:`MAX_TEXT_CHARS` characters."""
+    """A non-empty string of at most :data:`MAX_TEXT_CHARS` characters, each shown as written
+    (:func:`~babbler.store.records.check_shown_text`)."""
     check_text(value, name)
     if len(value) > MAX_TEXT_CHARS:
         raise ValueError(f"{name} is {len(value)} characters long, over the limit of {MAX_TEXT_CHARS}")
+    check_shown_text(value, name)
 
 
 def _check_keys(value: Any, keys: tuple[str, ...], where: str) -> None:

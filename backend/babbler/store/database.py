@@ -152,6 +152,10 @@ class Store:
         """Every robot, oldest first."""
         return [_robot(row) for row in self._read("SELECT * FROM robots ORDER BY id")]
 
+    def count_robots(self) -> int:
+        """How many robots there are (no robot's row is read)."""
+        return int(self._read("SELECT COUNT(*) FROM robots")[0][0])
+
     def delete_robot(self, robot_id: int) -> None:
         """Delete a robot with its sessions, utterances, rewards and checkpoints; raises :class:`NotFoundError`."""
         with self._transaction() as db:
@@ -491,7 +495,7 @@ class Store:
 
     def import_brain(
         self,
-        source: str | Path | bytes,
+        source: str | Path | bytes | brain_file.BrainFile,
         *,
         name: str | None = None,
         validate: Callable[[dict[str, Any]], None] | None = None,
@@ -505,7 +509,7 @@ class Store:
         created, in one transaction. On any failure the database is left untouched.
 
         Args:
-            source: the file's path, or its bytes.
+            source: the file's path, or its bytes, or its content already read and checked.
             name: the new robot's name (default: the name in the file).
             validate: deep check of the brain state tree; any exception it raises rejects the file.
             limits: size bounds for reading the file.
@@ -515,7 +519,10 @@ class Store:
         """
         if name is not None:
             brain_file.check_name(name, "name")
-        content = brain_file.read_brain_file(source, limits)
+        if isinstance(source, brain_file.BrainFile):
+            content = source
+        else:
+            content = brain_file.read_brain_file(source, limits)
         if validate is not None:
             try:
                 validate(content.brain_tree)

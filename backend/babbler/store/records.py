@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import unicodedata
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -228,6 +229,20 @@ def check_text(value: Any, name: str) -> None:
         raise TypeError(f"{name} must be a str, got {type(value).__name__}")
     if not value:
         raise ValueError(f"{name} must not be empty")
+
+
+# Controls (C0, C1 such as U+0085), format characters (bidi overrides such as U+202E, zero-width
+# characters), surrogates, private-use and unassigned code points, line and paragraph separators.
+_UNSHOWN_CATEGORIES = frozenset({"Cc", "Cf", "Cs", "Co", "Cn", "Zl", "Zp"})
+
+
+def check_shown_text(value: str, name: str) -> None:
+    """Text that people see as it is: no character that is invisible, reorders what follows, breaks a
+    line, or is no character at all (a lone surrogate). Raises ValueError naming the first one."""
+    for index, char in enumerate(value):
+        if unicodedata.category(char) in _UNSHOWN_CATEGORIES:
+            raise ValueError(f"{name} may not hold U+{ord(char):04X} (character {index + 1}): it is not shown as "
+                             "written (a control, an invisible or direction-changing character)")
 
 
 def check_finite(value: Any, name: str) -> None:

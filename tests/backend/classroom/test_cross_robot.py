@@ -21,8 +21,9 @@ def room(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[TestClient,
     # tests take his fingerprint, not close under them when a grace timer fires on a slow machine.
     settings = strict_settings(tmp_path_factory.mktemp("room"), reconnect_grace=0)
     with TestClient(create_app(settings)) as client:
-        ada = client.post("/api/robots", json={"name": "Ada", "seed": 1}).json()
-        bob = client.post("/api/robots", json={"name": "Bob", "seed": 2}).json()
+        host = bearer(HOST_TOKEN)  # creating a robot on a classroom server needs the host's (or class) token
+        ada = client.post("/api/robots", json={"name": "Ada", "seed": 1}, headers=host).json()
+        bob = client.post("/api/robots", json={"name": "Bob", "seed": 2}, headers=host).json()
         with client.websocket_connect(f"/ws/robots/{bob['id']}") as ws:  # Bob has a context and a history
             page = Page(ws)
             page.hello(bob["token"])

@@ -135,7 +135,8 @@ def test_sigkill_mid_lesson_loses_no_acknowledged_reward_and_every_robot_resumes
     try:
         lessons = []
         for i in range(ROBOTS):
-            status, robot = request("POST", f"{server.base}/api/robots", {"name": f"robot {i}", "seed": i})
+            status, robot = request("POST", f"{server.base}/api/robots", {"name": f"robot {i}", "seed": i},
+                                    token=HOST_TOKEN)  # a classroom server reserves creation to the host
             assert status == 201, robot
             lessons.append(Lesson(robot["id"], robot["token"]))
         asyncio.run(_lesson_until_killed(server, lessons))

@@ -113,7 +113,8 @@ class Classroom:
 def _settings(tmp_path: Path, **overrides: Any) -> Settings:
     values: dict[str, Any] = dict(db_path=tmp_path / "db.sqlite3", frontend_dist=tmp_path / "none", tick_seconds=0.1,
                                   checkpoint_every=10, max_message_bytes=MAX_BYTES, reconnect_grace=0,
-                                  max_messages_per_second=1_000_000, flood_disconnect_after=1_000_000_000)
+                                  max_messages_per_second=1_000_000, flood_disconnect_after=1_000_000_000,
+                                  public_names=("testserver",))
     values.update(overrides)
     return Settings(**values)
 
@@ -204,8 +205,9 @@ def test_fuzzed_binary_frames_change_no_other_robot(classroom: Classroom) -> Non
 
 def test_fuzzed_hellos_never_open_a_robot_without_its_token(tmp_path: Path) -> None:
     with TestClient(create_app(_settings(tmp_path, require_tokens=True, host_token=HOST_TOKEN))) as client:
-        target = client.post("/api/robots", json={"name": "B"}).json()
-        other = client.post("/api/robots", json={"name": "C"}).json()
+        host = bearer(HOST_TOKEN)  # a classroom server reserves creation to the host (and the class link)
+        target = client.post("/api/robots", json={"name": "B"}, headers=host).json()
+        other = client.post("/api/robots", json={"name": "C"}, headers=host).json()
         tokens = st.none() | st.text(max_size=300) | st.sampled_from(
             [other["token"], target["token"][:-1], target["token"] + "x", target["token"].upper(), HOST_TOKEN[:-1],
              " " + target["token"], target["token"] + "\0", ""])

@@ -34,7 +34,8 @@ EXCLUDED = [checks.allow_header_conformance, checks.positive_data_acceptance]
 
 def _app(name: str, **overrides: object):
     return create_app(Settings(db_path=_FOLDER / f"{name}.sqlite3", frontend_dist=_FOLDER / "no-page",
-                               tick_seconds=0.1, max_robots=40, max_brain_file_bytes=1024 * 1024, **overrides))
+                               tick_seconds=0.1, max_robots=40, max_brain_file_bytes=1024 * 1024,
+                               public_names=("testserver", "localhost"), **overrides))
 
 
 home = schemathesis.openapi.from_asgi("/openapi.json", _app("home"))

@@ -16,8 +16,9 @@ HOST_TOKEN = "the-host-token-of-the-tests-0123456789"
 
 
 def make_settings(tmp_path: Path, **overrides: Any) -> Settings:
+    # "testserver" is the host name the TestClient sends: the tests' server answers to it.
     values: dict[str, Any] = {"db_path": tmp_path / "db.sqlite3", "frontend_dist": tmp_path / "no-page",
-                              "tick_seconds": 0.1, "checkpoint_every": 10}
+                              "tick_seconds": 0.1, "checkpoint_every": 10, "public_names": ("testserver",)}
     values.update(overrides)
     return Settings(**values)
 
@@ -110,6 +111,17 @@ def wait_closed(client: Any, robot_id: int, timeout: float = 10.0) -> None:
     while hub.get(robot_id) is not None or robot_id in hub.closing:
         assert time.monotonic() < deadline, f"robot {robot_id} is still open after {timeout} s"
         time.sleep(0.01)
+
+
+def taught(client: Any, robot_id: int, match: Callable[[dict], bool], what: str) -> dict:
+    """Open a page of the robot, say hello, wait for a state that ``match`` accepts, close the page and
+    wait until the robot's session is closed and saved (with ``reconnect_grace=0``); returns that state."""
+    with client.websocket_connect(f"/ws/robots/{robot_id}") as ws:
+        page = Page(ws)
+        page.hello()
+        state = page.wait_state(match, what)
+    wait_closed(client, robot_id)
+    return state
 
 
 def live_session(client: TestClient, robot_id: int) -> Any:

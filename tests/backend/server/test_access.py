@@ -11,7 +11,7 @@ from fastapi.testclient import TestClient
 from server_testkit import HOST_TOKEN, Page, bearer, closed_with, make_settings, strict_settings
 
 from babbler.cli.commands.serve import access_lines
-from babbler.server.access import hash_token, join_path, new_token, token_matches
+from babbler.server.access import class_token, hash_token, join_path, new_token, token_matches
 from babbler.server.app import create_app
 from babbler.server.settings import Settings
 
@@ -62,6 +62,8 @@ def test_serve_says_what_access_it_demands() -> None:
     classroom = "\n".join(access_lines(Settings(host="0.0.0.0"), HOST_TOKEN, token_from_env=False))
     assert "TOKENS REQUIRED" in classroom and HOST_TOKEN in classroom and "new this start" in classroom
     assert f":8000/?view=host#token={HOST_TOKEN}" in classroom and f"http://127.0.0.1:8000/?view=host#token={HOST_TOKEN}" in home
+    assert f"/#token={class_token(HOST_TOKEN)}" in classroom and "class join link" in classroom
+    assert "class join link" not in home
     careless = "\n".join(access_lines(Settings(host="0.0.0.0", require_tokens=False), HOST_TOKEN, False))
     assert "WARNING" in careless
 
@@ -74,7 +76,10 @@ def classroom(tmp_path: Path) -> Iterator[TestClient]:
 
 
 def _create(client: TestClient, name: str) -> dict:
-    response = client.post("/api/robots", json={"name": name, "seed": 1})
+    """A robot created as a student does: from the class join link's token."""
+    link = client.get("/api/host/class-link", headers=bearer(HOST_TOKEN)).json()
+    assert link["join_path"] == f"/#token={link['token']}"
+    response = client.post("/api/robots", json={"name": name, "seed": 1}, headers=bearer(link["token"]))
     assert response.status_code == 201, response.text
     return response.json()
 
@@ -180,6 +185,28 @@ def test_a_student_deletes_their_own_robot(classroom: TestClient) -> None:
     assert classroom.get(f"/api/robots/{robot['id']}", headers=bearer(robot["token"])).status_code == 403
 
 
+def test_a_classroom_reserves_creation_to_the_host_and_the_class_link(classroom: TestClient) -> None:
+    refused = classroom.post("/api/robots", json={"name": "Eve"})
+    assert refused.status_code == 401 and "class join link" in refused.json()["detail"]
+    assert classroom.post("/api/robots", json={"name": "Eve"}, headers=bearer("x" * 43)).status_code == 403
+    class_token = classroom.get("/api/host/class-link", headers=bearer(HOST_TOKEN)).json()["token"]
+    assert classroom.get("/api/host/class-link", headers=bearer(class_token)).status_code == 403
+    robot = _create(classroom, "Ada")
+    # The class token creates, and opens nothing else.
+    for path in (f"/api/robots/{robot['id']}", "/api/robots", "/api/host/robots"):
+        assert classroom.get(path, headers=bearer(class_token)).status_code == 403, path
+    with classroom.websocket_connect(f"/ws/robots/{robot['id']}") as ws:
+        page = Page(ws)
+        page.send(type="hello", protocol=1, token=class_token)
+        assert closed_with(page)[0] == 4403
+
+
+def test_creation_can_be_opened_on_a_classroom_server(tmp_path: Path) -> None:
+    with TestClient(create_app(strict_settings(tmp_path, open_creation=True))) as client:
+        assert client.post("/api/robots", json={"name": "Ada"}).status_code == 201
+        assert client.get("/api/access").json()["open_creation"] is True
+
+
 def test_creation_can_be_reserved_to_the_host(tmp_path: Path) -> None:
     with TestClient(create_app(strict_settings(tmp_path, open_creation=False))) as client:
         assert client.post("/api/robots", json={"name": "Ada"}).status_code == 401
@@ -190,7 +217,7 @@ def test_creation_can_be_reserved_to_the_host(tmp_path: Path) -> None:
 
 def test_access_is_public_and_says_what_is_required(classroom: TestClient) -> None:
     info = classroom.get("/api/access").json()
-    assert info["tokens_required"] is True and info["open_creation"] is True and info["robots"] == 0
+    assert info["tokens_required"] is True and info["open_creation"] is False and info["robots"] == 0
     assert info["limits"]["max_robots"] == 200 and info["limits"]["max_connections_per_robot"] == 4
 
 

@@ -86,7 +86,7 @@ def test_the_host_socket_streams_every_robot(tmp_path: Path) -> None:
 @pytest.mark.parametrize("token, code", [(None, 4401), ("wrong", 4403), ("robot", 4403)])
 def test_the_host_socket_needs_the_host_token(tmp_path: Path, token: str | None, code: int) -> None:
     with TestClient(create_app(strict_settings(tmp_path))) as client:
-        robot = client.post("/api/robots", json={"name": "Ada"}).json()
+        robot = client.post("/api/robots", json={"name": "Ada"}, headers=bearer(HOST_TOKEN)).json()
         with client.websocket_connect("/ws/host") as ws:
             page = Page(ws)
             value = robot["token"] if token == "robot" else token
@@ -112,7 +112,7 @@ def test_metrics_time_the_ticks_and_the_rewards(client: TestClient, robot: int, 
 
 def test_host_view_with_the_host_token_only(tmp_path: Path) -> None:
     with TestClient(create_app(strict_settings(tmp_path))) as client:
-        robot = client.post("/api/robots", json={"name": "Ada"}).json()
+        robot = client.post("/api/robots", json={"name": "Ada"}, headers=bearer(HOST_TOKEN)).json()
         assert client.get("/api/host/robots").status_code == 401
         assert client.get("/api/host/robots", headers=bearer(robot["token"])).status_code == 403
         assert _row(client, robot["id"], **bearer(HOST_TOKEN))["name"] == "Ada"

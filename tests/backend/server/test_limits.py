@@ -60,8 +60,10 @@ def test_connections_in_total(tmp_path: Path, caplog: pytest.LogCaptureFixture) 
             Page(one).hello()
             Page(host).send(type="hello", protocol=1)
             assert Page(host).next_json()["type"] == "host"  # the host socket's first snapshot
-            with client.websocket_connect(f"/ws/robots/{bob}") as three:
-                assert closed_with(Page(three))[0] == 1013
+            with client.websocket_connect(f"/ws/robots/{bob}") as three:  # a slot is taken past the hello
+                Page(three).send(type="hello", protocol=1)
+                code, seen = closed_with(Page(three))
+                assert code == 1013 and seen[-1]["code"] == "refused"
         with client.websocket_connect(f"/ws/robots/{bob}") as again:  # room again once they closed
             assert Page(again).hello()["robot_id"] == bob
     assert _limit_lines(caplog, "connections")

@@ -10,7 +10,7 @@ from fastapi.testclient import TestClient
 from server_testkit import make_settings
 
 from babbler.server.app import create_app
-from babbler.server.security import DOCS_POLICY, PAGE_POLICY, redact_access_log
+from babbler.server.security import PAGE_POLICY, redact_access_log
 
 FIXED = {"x-content-type-options": "nosniff", "referrer-policy": "no-referrer", "x-frame-options": "DENY"}
 
@@ -39,7 +39,10 @@ def test_every_response_carries_the_headers(tmp_path: Path, built: Path) -> None
             for name, value in FIXED.items():
                 assert response.headers[name] == value, (path, name)
         docs = client.get("/docs")
-        assert docs.status_code == 200 and docs.headers["content-security-policy"] == DOCS_POLICY
+        assert docs.status_code == 200 and docs.headers["content-security-policy"] == PAGE_POLICY
+        # The reference runs no script and loads nothing from another origin.
+        assert "<script" not in docs.text and "http://" not in docs.text and "https://" not in docs.text
+        assert "/api/robots/import" in docs.text and "&amp;token=" in docs.text  # every text escaped
 
 
 def test_the_page_policy_allows_no_inline_script() -> None:

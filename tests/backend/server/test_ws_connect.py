@@ -9,7 +9,8 @@ from fastapi.testclient import TestClient
 from server_testkit import Page, make_settings
 
 from babbler.server.app import create_app
-from babbler.server.ws import origin_allowed
+from babbler.server.hosts import HostPolicy
+from babbler.server.settings import Settings
 
 
 def _closed_with(page: Page) -> int:
@@ -68,19 +69,25 @@ def test_a_wrong_protocol_version_is_refused(client: TestClient, robot: int, con
         assert _closed_with(page) == 1002
 
 
-@pytest.mark.parametrize("origin, host, scheme, allowed, expected", [
-    (None, "h:1", "ws", (), True),
-    ("http://h:1", "h:1", "ws", (), True),
-    ("https://h", "h", "wss", (), True),
-    ("https://h", "h", "ws", (), False),
-    ("http://h:1", "h:2", "ws", (), False),
-    ("http://x:1", "h:1", "ws", ("http://x:1",), True),
-    ("http://h:99999", "h:1", "ws", (), False),
-    ("http://[::1]:8000", "[::1]:8000", "ws", (), True),
-    ("http://h:1", None, "ws", (), False),
+@pytest.mark.parametrize("origin, bound, public, allowed, expected", [
+    (None, "127.0.0.1", (), (), True),
+    ("http://127.0.0.1:8000", "127.0.0.1", (), (), True),
+    ("http://localhost:8000", "127.0.0.1", (), (), True),
+    ("http://[::1]:8000", "127.0.0.1", (), (), True),
+    ("http://localhost:8001", "127.0.0.1", (), (), False),
+    ("https://class.example", "127.0.0.1", ("class.example",), (), True),
+    ("https://class.example:8000", "127.0.0.1", ("class.example",), (), True),
+    ("http://class.example.evil.test", "127.0.0.1", ("class.example",), (), False),
+    ("http://192.168.1.10:8000", "127.0.0.1", (), (), False),
+    ("http://192.168.1.10:8000", "0.0.0.0", (), (), True),
+    ("http://x:1", "127.0.0.1", (), ("http://x:1",), True),
+    ("http://localhost:99999", "127.0.0.1", (), (), False),
+    ("ws://localhost:8000", "127.0.0.1", (), (), False),
+    ("http://user@localhost:8000", "127.0.0.1", (), (), False),
 ])
-def test_origin_rules(origin, host, scheme, allowed, expected) -> None:
-    assert origin_allowed(origin, host, scheme, allowed) is expected
+def test_origin_rules(origin, bound, public, allowed, expected) -> None:
+    policy = HostPolicy.from_settings(Settings(host=bound, public_names=public, allowed_origins=allowed))
+    assert policy.origin_allowed(origin) is expected
 
 
 def test_a_page_that_never_says_hello_is_closed(tmp_path: Path) -> None:

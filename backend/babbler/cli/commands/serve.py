@@ -62,6 +62,8 @@ def limit_malloc_arenas(arenas: int) -> bool:
 
 def access_lines(settings: Settings, host_token: str, token_from_env: bool) -> list[str]:
     """What ``babbler serve`` prints about access."""
+    from babbler.server.access import class_token
+
     host, port = settings.host, settings.port
     lines = []
     if settings.tokens_required:
@@ -70,8 +72,12 @@ def access_lines(settings: Settings, host_token: str, token_from_env: bool) -> l
                      "(its join link /?robot=ID&token=...); the host view, the robot list and import need the "
                      "host token.")
         lan = _lan_address() if host in ("0.0.0.0", "::") else None
-        if lan:
-            lines.append(f"Students open http://{lan}:{port}/")
+        page = f"http://{lan or host}:{port}/"
+        if settings.creation_open:
+            if lan:
+                lines.append(f"Students open {page}")
+        else:
+            lines.append(f"Students create their robots from the class join link: {page}#token={class_token(host_token)}")
     elif settings.loopback:
         lines.append(f"Access: loopback only ({host}): tokens are optional here (a request without a token "
                      "acts as the host; a token that is sent is still checked). Bind another address "

@@ -19,8 +19,8 @@ def access_info(settings: SettingsDep, store: StoreDep) -> AccessInfo:
     every request about the robot and in its socket's Hello.
     """
     return AccessInfo(
-        tokens_required=settings.tokens_required, open_creation=settings.open_creation,
-        robots=len(store.list_robots()),
+        tokens_required=settings.tokens_required, open_creation=settings.creation_open,
+        robots=store.count_robots(),
         limits=LimitsPublic(
             max_robots=settings.max_robots, max_connections=settings.max_connections,
             max_connections_per_robot=settings.max_connections_per_robot,

@@ -12,6 +12,7 @@ from fastapi.concurrency import run_in_threadpool
 
 from babbler.body import Body
 from babbler.server.deps import SQLITE_MAX_ID, HubDep, RobotAccess, RobotId, StoreDep
+from babbler.server.live.hub import LiveHub
 from babbler.server.live.views import utterance_formants
 from babbler.server.models import Gallery, GalleryEntry
 from babbler.server.routes.robots import require_robot
@@ -19,7 +20,8 @@ from babbler.server.routes.robots import require_robot
 router = APIRouter(prefix="/api/robots", tags=["gallery"], responses={
     401: {"description": "no token, and this server requires one"},
     403: {"description": "the token does not open this robot"},
-    404: {"description": "no such robot or context"}})
+    404: {"description": "no such robot or context"},
+    409: {"description": "the robot's stored brain is corrupt (non-finite values)"}})
 
 _AUDIO_SEED = 0  # every replay of a context's vowel is the same rendering
 
@@ -31,9 +33,28 @@ def _measured(voice: str, action: bytes) -> tuple[float | None, ...]:
     return tuple(utterance_formants(audio, body.sample_rate))
 
 
+@functools.lru_cache(maxsize=256)  # 22 KB each: a classroom's gallery, rendered once per learned vowel
+def rendered_wav(voice: str, action: bytes) -> bytes:
+    """The WAV file (16-bit mono) of ``voice`` uttering ``action`` (the float64 bytes of a (10,) action)."""
+    body = _body(voice)
+    audio = body.utter(np.frombuffer(action, dtype=np.float64), seed=_AUDIO_SEED)
+    buffer = io.BytesIO()
+    soundfile.write(buffer, audio, body.sample_rate, format="WAV", subtype="PCM_16")
+    return buffer.getvalue()
+
+
 @functools.cache
 def _body(voice: str) -> Body:
     return Body(voice)
+
+
+async def _best_actions(hub: LiveHub, robot_id: int) -> dict[int, tuple[np.ndarray, int]]:
+    """The robot's learned actions, or a 409 naming why its brain cannot give them (a corrupt state)."""
+    try:
+        return await hub.best_actions(robot_id)
+    except ValueError as error:
+        raise HTTPException(status_code=409, detail=f"robot {robot_id}'s brain cannot give its learned actions: "
+                                                    f"{error}") from None
 
 
 @router.get("/{robot_id:int}/gallery")
@@ -44,7 +65,7 @@ async def gallery(robot_id: RobotId, store: StoreDep, hub: HubDep, _: RobotAcces
     (an ``<audio>`` element cannot send a header), or fetch it with the header into a blob.
     """
     robot = await run_in_threadpool(require_robot, store, robot_id)
-    best = await hub.best_actions(robot_id)
+    best = await _best_actions(hub, robot_id)
     body = _body(robot.voice)
 
     def entries() -> list[GalleryEntry]:
@@ -64,16 +85,10 @@ async def context_audio(robot_id: RobotId, store: StoreDep, hub: HubDep, _: Robo
                         context_id: int = Path(ge=0, le=SQLITE_MAX_ID)) -> Response:
     """The context's learned vowel (its learner's best action) as a WAV file."""
     robot = await run_in_threadpool(require_robot, store, robot_id)
-    best = await hub.best_actions(robot_id)
+    best = await _best_actions(hub, robot_id)
     if context_id not in best:
         raise HTTPException(status_code=404, detail=f"robot {robot_id} has no context {context_id}")
 
-    def wav() -> bytes:
-        body = _body(robot.voice)
-        audio = body.utter(best[context_id][0], seed=_AUDIO_SEED)
-        buffer = io.BytesIO()
-        soundfile.write(buffer, audio, body.sample_rate, format="WAV", subtype="PCM_16")
-        return buffer.getvalue()
-
-    return Response(await run_in_threadpool(wav), media_type="audio/wav",
+    action = np.asarray(best[context_id][0], dtype=np.float64).tobytes()
+    return Response(await run_in_threadpool(rendered_wav, robot.voice, action), media_type="audio/wav",
                     headers={"Content-Disposition": f'inline; filename="robot-{robot_id}-context-{context_id}.wav"'})

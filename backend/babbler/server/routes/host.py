@@ -9,8 +9,8 @@ from __future__ import annotations
 from fastapi import APIRouter, Query
 
 from babbler.server import board
-from babbler.server.deps import HostAccess, HubDep, MetricsDep, SettingsDep, StoreDep
-from babbler.server.models import HostSnapshot, ServerMetrics
+from babbler.server.deps import AccessDep, HostAccess, HubDep, MetricsDep, SettingsDep, StoreDep
+from babbler.server.models import ClassLink, HostSnapshot, ServerMetrics
 
 router = APIRouter(prefix="/api/host", tags=["host"], responses={
     401: {"description": "no token, and this server requires the host token"},
@@ -31,3 +31,12 @@ def host_metrics(hub: HubDep, metrics: MetricsDep, _: HostAccess,
     """Tick, state and reward timings (p50/p99/max), limits hit, access refusals, memory."""
     return ServerMetrics(**metrics.summary(window), robots_live=sum(1 for s in hub.sessions.values() if s.peers),
                          connections=hub.connections)
+
+
+@router.get("/class-link")
+def class_link(access: AccessDep, _: HostAccess) -> ClassLink:
+    """The class join link to hand out (where creating a robot needs a token, it is the students' way in).
+
+    In the fragment (``#token=``), which the browser never sends, so no log keeps it.
+    """
+    return ClassLink(token=access.class_token, join_path=f"/#token={access.class_token}")

@@ -9,6 +9,7 @@ On a loopback server, requests without a token pass.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import io
 import re
 import secrets
@@ -21,9 +22,9 @@ from fastapi import APIRouter, HTTPException, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 
 from babbler import learners, serialization
-from babbler.brain import validate_brain_tree
 from babbler.brain.brain import Brain, BrainConfig
 from babbler.server.access import Access, join_path
+from babbler.server.brain_import import check_importable, import_limits
 from babbler.server.deps import (
     AccessDep,
     CreateAccess,
@@ -38,10 +39,11 @@ from babbler.server.deps import (
 from babbler.server.live import checkpoint_tree
 from babbler.server.live.hub import LiveHub
 from babbler.server.metrics import Metrics
+from babbler.server.security import media_type
 from babbler.server.models import RobotCreate, RobotCreated, RobotPublic, RobotsPublic, TokenIssued
 from babbler.server.settings import Settings
 from babbler.store import BrainFileError, NotFoundError, Robot, Store
-from babbler.store.brain_file import read_brain_file
+from babbler.store.brain_file import check_name, read_brain_file
 
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
@@ -73,7 +75,7 @@ def require_robot(store: Store, robot_id: int) -> Robot:
 
 
 def _room_for_one_more(store: Store, settings: Settings, metrics: Metrics) -> None:
-    count = len(store.list_robots())
+    count = store.count_robots()
     if count >= settings.max_robots:
         metrics.limit("robots", f"{count} robots exist, the maximum is {settings.max_robots}")
         raise HTTPException(status_code=409, detail=(
@@ -177,7 +179,8 @@ def _export_bytes(store: Store, robot_id: int) -> bytes:
 @router.post("/import", status_code=status.HTTP_201_CREATED, openapi_extra={"requestBody": {
     "required": True, "content": {BRAIN_MEDIA_TYPE: {"schema": {"type": "string", "format": "binary"}}}}},
     responses={400: {"description": "not a valid brain file"}, 409: {"description": "too many robots"},
-               413: {"description": "the file is too large, or expands too much"}, **_ACCESS_RESPONSES})
+               413: {"description": "the file is too large, or expands too much"},
+               415: {"description": "the body is sent as another type than application/octet-stream"}, **_ACCESS_RESPONSES})
 async def import_robot(request: Request, store: StoreDep, hub: HubDep, settings: SettingsDep, access: AccessDep,
                        metrics: MetricsDep, _: HostAccess,
                        name: str | None = Query(None, min_length=1, max_length=100)) -> RobotCreated:
@@ -188,6 +191,8 @@ async def import_robot(request: Request, store: StoreDep, hub: HubDep, settings:
     are checked, and the brain is rebuilt before anything is stored. On any failure the
     database is left untouched.
     """
+    if media_type(request.headers.get("content-type")) not in (BRAIN_MEDIA_TYPE, None):
+        raise HTTPException(status_code=415, detail=f"send the brain file's bytes as {BRAIN_MEDIA_TYPE}")
     limit = settings.max_brain_file_bytes
     declared = request.headers.get("content-length")
     if declared is not None and declared.isdigit() and int(declared) > limit:
@@ -203,20 +208,21 @@ async def import_robot(request: Request, store: StoreDep, hub: HubDep, settings:
     data = b"".join(chunks)
     if not data:
         raise HTTPException(status_code=400, detail="the request body is empty: send the brain file's bytes")
-    if name is not None and not name.strip() or name is not None and any(ord(c) < 32 for c in name):
-        raise HTTPException(status_code=400, detail="the name must be printable text")
+    if name is not None:
+        try:
+            check_name(name.strip(" "), "the name")
+        except ValueError as error:
+            raise HTTPException(status_code=400, detail=f"the name must be printable text: {error}") from None
     expanded = _expanded_size(data)
     if expanded is not None and expanded > settings.max_brain_unpacked_bytes:
         metrics.limit("brain_unpacked", f"an upload expands to {expanded} bytes, the limit is "
                       f"{settings.max_brain_unpacked_bytes}")
         raise HTTPException(status_code=413, detail=(
             f"this brain file expands to {expanded} bytes, over the limit of {settings.max_brain_unpacked_bytes}"))
-    limits = serialization.Limits(max_file_bytes=limit, max_total_bytes=settings.max_brain_unpacked_bytes,
-                                  max_manifest_bytes=min(settings.max_brain_unpacked_bytes,
-                                                         serialization.DEFAULT_LIMITS.max_manifest_bytes))
+    limits = import_limits(settings)
     try:
         robot_id, token = await run_in_threadpool(_import, store, access, settings, metrics, data,
-                                                  None if name is None else name.strip(), limits)
+                                                  None if name is None else name.strip(" "), limits)
     except (BrainFileError, ValueError) as error:
         raise HTTPException(status_code=400, detail=str(error)) from None
     return created(await run_in_threadpool(store.get_robot, robot_id), hub, token)
@@ -238,11 +244,10 @@ def _import(store: Store, access: Access, settings: Settings, metrics: Metrics, 
         raise BrainFileError(f"not a valid brain file: robot.voice {content.voice!r} is not one of {VOICES}")
     if content.learner not in learners.names():
         raise BrainFileError(f"not a valid brain file: robot.learner {content.learner!r} is not a known learner")
-    if any(ord(c) < 32 for c in content.name) and name is None:
-        raise BrainFileError("not a valid brain file: robot.name has control characters")
+    content = dataclasses.replace(content, config=check_importable(content))
     with _creating:
         _room_for_one_more(store, settings, metrics)
-        robot_id = store.import_brain(data, name=name, validate=validate_brain_tree, limits=limits)
+        robot_id = store.import_brain(content, name=name)
         try:
             token = access.issue(robot_id)
         except Exception:
