@@ -18,6 +18,7 @@ from fastapi.staticfiles import StaticFiles
 from babbler import __version__
 from babbler.server import routes, ws
 from babbler.server.api_docs import render_docs
+from babbler.server.board import SharedSnapshot
 from babbler.server.access import Access
 from babbler.server.doorway import Doorway
 from babbler.server.durability import WalSync
@@ -63,6 +64,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         wal = WalSync(settings.db_path, enabled=settings.durability == "rewards")
         app.state.store = store
         app.state.hub = LiveHub(store, settings, metrics, wal)
+        app.state.board = SharedSnapshot(app.state.hub, store, settings.host_curve_points,
+                                         settings.host_update_seconds)
         app.state.access = Access(store, settings, host_token)
         try:
             yield
@@ -70,7 +73,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             await app.state.hub.close_all()
             store.close()
             wal.close()
-            app.state.hub = app.state.store = app.state.access = None
+            app.state.hub = app.state.store = app.state.access = app.state.board = None
             workers.shutdown(wait=False, cancel_futures=True)
 
     # /docs is ours (api_docs): FastAPI's Swagger UI loads its scripts from a CDN.

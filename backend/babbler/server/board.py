@@ -9,11 +9,15 @@ An open robot's row comes from its live session (in memory, no store access). A 
 that is not open is read from the store once (:func:`offline_row`: its stats, its reward
 tally, the newest rows of its log) and cached in the hub until it opens again; it does not
 change meanwhile.
+
+The host sockets share one snapshot (:class:`SharedSnapshot`): however many are open, it is
+built at most once per :attr:`Settings.host_update_seconds`.
 """
 
 from __future__ import annotations
 
 import asyncio
+import math
 import time
 from typing import Any
 
@@ -23,7 +27,7 @@ from babbler.server.live.session import LiveSession
 from babbler.server.models import HostRobot, HostSnapshot
 from babbler.store import NotFoundError, Robot, Store
 
-__all__ = ["offline_row", "snapshot"]
+__all__ = ["SharedSnapshot", "offline_row", "snapshot"]
 
 _VALUES = {"good": 1, "bad": -1}
 
@@ -78,3 +82,31 @@ async def snapshot(hub: LiveHub, store: Store, points: int) -> HostSnapshot:
             data.append(HostRobot(**row))
     return HostSnapshot(time=round(time.time(), 3), count=len(data), live=sum(1 for r in data if r.live),
                         connections=hub.connections, data=data)
+
+
+class SharedSnapshot:
+    """The host view's snapshot as JSON, built at most once per ``period`` seconds for every reader.
+
+    Args:
+        hub: the live robots.
+        store: the database.
+        points: ticks per robot curve.
+        period: seconds a snapshot is served before the next reader builds a new one.
+    """
+
+    def __init__(self, hub: LiveHub, store: Store, points: int, period: float) -> None:
+        self.hub, self.store, self.points, self.period = hub, store, points, period
+        self.builds = 0
+        self._text: str | None = None
+        self._built_at = -math.inf
+        self._lock = asyncio.Lock()
+
+    async def json(self) -> str:
+        """The newest snapshot's JSON (readers that arrive while it is being built wait for it)."""
+        async with self._lock:
+            if time.monotonic() - self._built_at >= self.period:
+                self._text = (await snapshot(self.hub, self.store, self.points)).model_dump_json()
+                self._built_at = time.monotonic()
+                self.builds += 1
+            assert self._text is not None
+            return self._text

@@ -66,8 +66,8 @@ from functools import partial
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
-from babbler.server import board
 from babbler.server.access import Access
+from babbler.server.board import SharedSnapshot
 from babbler.server.doorway import Doorway, Refusal
 from babbler.server.live import LiveHub, LiveSession
 from babbler.server.live.hub import RobotFull
@@ -105,6 +105,7 @@ CLOSE_WRONG_TOKEN = 4403
 CLOSE_FULL = 1013
 FLOOD_WINDOW_S = 10.0
 SEND_QUEUE = 512  # messages waiting for a slow page; beyond, new ones are dropped for it
+HOST_QUEUE = 2  # host snapshots waiting for a slow host page (each can be ~100 KB)
 
 
 class SocketPeer:
@@ -118,6 +119,11 @@ class SocketPeer:
         self._queue: asyncio.Queue[tuple[str, object, object]] = asyncio.Queue()
         self._closing = False
         self._task = asyncio.create_task(self._drain())
+
+    @property
+    def queued(self) -> int:
+        """Messages waiting to be written to the page."""
+        return self._queue.qsize()
 
     def send_text(self, text: str) -> None:
         self._put(("text", text, None))
@@ -509,7 +515,9 @@ async def _serve_robot(websocket: WebSocket, robot_id: int, settings: Settings, 
 async def host_socket(websocket: WebSocket) -> None:
     """The teacher's projector: after a Hello carrying the host token (none needed where tokens are
     not required), a :class:`~babbler.server.models.HostSnapshot` (the JSON of ``GET /api/host/robots``)
-    at once and then every :attr:`Settings.host_update_seconds`. The page sends nothing after
+    at once and then every :attr:`Settings.host_update_seconds`: one snapshot shared by every host
+    socket (:class:`~babbler.server.board.SharedSnapshot`), and at most :data:`HOST_QUEUE` waiting for
+    a page that does not read. The page sends nothing after
     its Hello (anything else gets an ``ErrorMessage`` "protocol"). Same gates as a robot's socket:
     origin (1008), doorway (1013), hello (1008/1002), token ("refused", then 4401/4403), room
     (1013), flood, size.
@@ -523,12 +531,17 @@ async def host_socket(websocket: WebSocket) -> None:
     peer = SocketPeer(websocket)
     gate = _Gate(settings, hub.metrics, f"host socket from {client}")
     sender: asyncio.Task | None = None
+    shared: SharedSnapshot = websocket.app.state.board
 
     async def send_snapshots() -> None:
         while True:
             try:
-                snapshot = await board.snapshot(hub, hub.store, settings.host_curve_points)
-                peer.send_text(snapshot.model_dump_json())
+                text = await shared.json()
+                # A page that does not read keeps one snapshot waiting, not one per period.
+                if peer.queued < HOST_QUEUE:
+                    peer.send_text(text)
+                else:
+                    peer.dropped += 1
             except Exception:
                 log.exception("the host view could not be built")
             await asyncio.sleep(settings.host_update_seconds)
