@@ -189,3 +189,21 @@ def test_the_host_view_polls_while_its_socket_is_down(page: Page, strict_server:
     page.wait_for_timeout(400)
     shot("host-view-1280x720", page, full_page=False)
     assert watch.page_errors == [] and watch.failed_responses == [] and watch.foreign_requests == []
+
+
+def test_a_student_creates_a_robot_from_the_class_join_link(page: Page, strict_server: StrictServer) -> None:
+    """A classroom server reserves creation: the bare page cannot create, the class join link can, and the
+    new robot then opens with its own token."""
+    strict = strict_server
+    bare = page.request.post(f"{strict.url}/api/robots", data={"name": "Eve", "learner": "default", "voice": "woman"})
+    assert bare.status == 401
+    link = page.request.get(f"{strict.url}/api/host/class-link", headers={"Authorization": f"Bearer {strict.host_token}"})
+    watch = watch_page(page, strict.url)
+    page.goto(f"{strict.url}{link.json()['join_path']}")
+    assert "token=" not in page.url  # taken out of the address bar
+    page.get_by_test_id("robot-name").fill("Zoë")
+    page.get_by_test_id("create-robot").click()
+    expect(page.get_by_test_id("robot-message")).to_have_text(re.compile(r"^Created Zoë \(robot \d+"))
+    page.get_by_test_id("start").click()
+    expect(page.get_by_test_id("conn-state")).to_have_text("connected", timeout=30_000)
+    assert watch.page_errors == []
