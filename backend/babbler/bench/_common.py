@@ -8,6 +8,7 @@ from collections.abc import Callable, Iterable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 
 def free_port() -> int:
@@ -26,13 +27,22 @@ def percentiles_ms(seconds: Sequence[float]) -> tuple[float | None, float | None
             round(float(ms.max()), 2))
 
 
+def _one_blas_thread() -> None:
+    threadpool_limits(1)
+
+
 def map_unordered(function: Callable[[Any], Any], tasks: Iterable[Any], jobs: int) -> Iterator[Any]:
     """``function(task)`` for every task, as they finish: in-process if ``jobs == 1``, else on ``jobs`` processes
-    (forked where the platform can, so the workers start without re-importing)."""
+    (forked where the platform can, so the workers start without re-importing).
+
+    Each worker keeps BLAS to one thread: the episodes are the parallelism, and BLAS threads competing
+    with the other workers for the same cores made small matrix products ten times slower.
+    """
     if jobs == 1:
-        for task in tasks:
-            yield function(task)
+        with threadpool_limits(1):
+            for task in tasks:
+                yield function(task)
         return
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
-    with multiprocessing.get_context(method).Pool(jobs) as pool:
+    with multiprocessing.get_context(method).Pool(jobs, initializer=_one_blas_thread) as pool:
         yield from pool.imap_unordered(function, tasks)

@@ -62,6 +62,12 @@ from babbler.mouth.hl_space import CONTROLS
 # own teachers (docs/learning.md), and PBR's babbling prior below is what the robot's results rest on.
 ROBOT_LEARNER = "pbr"
 
+
+def robot_learner(name: str) -> str:
+    """The registry name a robot's learner ``name`` stands for: ``"default"`` is :data:`ROBOT_LEARNER`."""
+    return ROBOT_LEARNER if name == "default" else name
+
+
 BABBLING_WIDTHS: dict[str, float] = {
     "f0": 0.10, "f1": 0.30, "f2": 0.30, "f3": 0.15, "f4": 0.15,
     "ag": 0.05, "ap": 0.05, "ps": 0.05, "al": 0.05, "an": 0.05,

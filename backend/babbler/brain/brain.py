@@ -37,7 +37,7 @@ import numpy as np
 
 from babbler import learners as learner_registry
 from babbler.body import Body
-from babbler.brain.babbling import ROBOT_LEARNER, learner_options
+from babbler.brain.babbling import learner_options, robot_learner
 from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
 from babbler.memory.tree import IHDRTree
 
@@ -51,7 +51,7 @@ class BrainConfig:
 
     Attributes:
         learner: registry name of the per-context learner (``babbler.learners.names()``);
-            ``"default"`` is the robot's default, :data:`~babbler.brain.babbling.ROBOT_LEARNER`.
+            ``"default"`` is the robot's default (:func:`~babbler.brain.babbling.robot_learner`).
         voice: the robot's voice ("man", "woman", "child").
         seed: master seed; learners are seeded from it and their context id.
         delta: IHDR novelty threshold in normalised-context units (see :mod:`.context`).
@@ -73,8 +73,7 @@ class BrainConfig:
     babbling: bool = True
 
     def __post_init__(self) -> None:
-        if self.learner == "default":
-            object.__setattr__(self, "learner", ROBOT_LEARNER)
+        object.__setattr__(self, "learner", robot_learner(self.learner))
 
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)

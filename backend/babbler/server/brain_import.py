@@ -30,6 +30,8 @@ import numpy as np
 
 from babbler import serialization
 from babbler.brain import validate_brain_tree
+from babbler.brain.babbling import robot_learner
+from babbler.learners import resolve_saved
 from babbler.server.settings import Settings
 from babbler.store import BrainFileError
 from babbler.store.brain_file import BrainFile
@@ -138,7 +140,7 @@ def _check_config(config: dict[str, Any], tree: dict[str, Any], content_learner:
         parsed = BrainConfig.from_dict(config)
         if not isinstance(own, dict) or parsed != BrainConfig.from_dict(own):
             raise ValueError("it differs from the brain's own configuration")
-        if (parsed.learner, parsed.voice) != (content_learner, content_voice):
+        if (parsed.learner, parsed.voice) != (robot_learner(resolve_saved(content_learner)), content_voice):
             raise ValueError(f"its learner and voice are not robot.learner {content_learner!r} and robot.voice "
                              f"{content_voice!r}")
     except (TypeError, ValueError) as error:

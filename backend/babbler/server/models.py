@@ -7,6 +7,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from babbler import learners
+from babbler.brain.babbling import robot_learner
 from babbler.store.brain_file import check_name
 
 Voice = Literal["man", "woman", "child"]
@@ -36,7 +37,7 @@ class RobotCreate(BaseModel):
     def _learner(cls, value: str) -> str:
         if not learners.is_known(value):
             raise ValueError(f"unknown learner {value!r}; choose one of {', '.join(learners.names())}")
-        return value
+        return robot_learner(value)
 
 
 class RobotPublic(BaseModel):

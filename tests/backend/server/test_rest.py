@@ -13,6 +13,7 @@ import soundfile
 from fastapi.testclient import TestClient
 
 from babbler import learners
+from babbler.brain.babbling import ROBOT_LEARNER
 from babbler.paths import SHARED_DIR
 from babbler.server.app import create_app
 
@@ -24,7 +25,7 @@ def test_create_list_get_delete_robot(client: TestClient) -> None:
     created = client.post("/api/robots", json={"name": "  Ada ", "learner": "default", "voice": "woman"})
     assert created.status_code == 201
     robot = created.json()
-    assert robot["name"] == "Ada" and robot["learner"] == "default" and robot["voice"] == "woman"
+    assert robot["name"] == "Ada" and robot["learner"] == ROBOT_LEARNER and robot["voice"] == "woman"
     assert robot["ticks"] == 0 and robot["live"] is False
     token = robot.pop("token")  # shown once, with the join link
     assert robot.pop("join_path") == f"/?robot={robot['id']}&token={token}" and len(token) == 43
