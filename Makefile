@@ -19,7 +19,7 @@ NPM_PRESENT := $(if $(wildcard frontend/node_modules/.package-lock.json),,FORCE)
 DIST_PRESENT := $(if $(wildcard frontend/dist/index.html),,FORCE)
 CHROMIUM := /usr/bin/chromium
 
-.PHONY: install install-system install-browser run test test-backend test-frontend test-e2e bench clean FORCE
+.PHONY: install install-system install-browser install-postgres run test test-backend test-frontend test-e2e bench clean FORCE
 
 install: $(STAMPS)/python $(STAMPS)/frontend-build
 
@@ -55,13 +55,18 @@ $(STAMPS)/frontend-build: $(STAMPS)/npm $(FRONTEND_SOURCES) $(wildcard shared/*.
 install-browser:
 	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium; }
 
+# Debian's PostgreSQL for the store tests: each test session starts a throwaway server with its
+# initdb/pg_ctl on a temporary directory (tests/backend/postgres_server.py); nothing runs as a service.
+install-postgres:
+	@ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq postgresql; }
+
 run: install
 	$(VENV)/bin/babbler serve --host $(HOST) --port $(PORT) --db $(DB)
 
-test: install install-browser
+test: install install-browser install-postgres
 	$(MAKE) --no-print-directory test-backend test-frontend test-e2e
 
-test-backend:
+test-backend: install-postgres
 	$(VENV)/bin/pytest -q tests/backend
 
 test-frontend: $(STAMPS)/npm

@@ -47,6 +47,17 @@ The JSON it prints (the first ``--warmup`` seconds are left out of the timings):
   the measured part, per wall second (100 = one core); ``loadavg_1m``: the machine's load
   when the run started (other work on the machine slows every tick).
 
+Several instances (``--instances N``): N servers on one database (``--db postgresql://…``, or
+a throwaway PostgreSQL server the bench starts and stops, durable: ``fsync`` on). The robots
+are created on the first; robot *i*'s page connects to instance *i* mod N (a robot is served
+by one instance at a time: docs/deployment.md). The tick and state figures are then the
+worst instance's p99 and the median of the instances' p50 (``instances`` lists each one),
+``server_cpu_percent`` is the sum over the instances, and ``db_cpu_percent`` is PostgreSQL's
+(the postmaster and its children) when the bench started it.
+
+``--profile PATH``: every server thread is profiled on CPU time (:mod:`babbler.server.profiling`);
+instance *k* writes ``PATH.k`` and ``PATH.k.txt`` when it stops.
+
 Progress goes to stderr every 5 s.
 """
 
@@ -64,6 +75,7 @@ import sys
 import tempfile
 import time
 import urllib.request
+from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -79,6 +91,7 @@ CHUNK_SECONDS = 0.1
 VOWELS = ("a", "i", "u", "ae", "e")
 MAX_CLIENTS = 200
 MAX_SECONDS = 3600
+MAX_INSTANCES = 8
 FLAT_MB_PER_MIN = 1.0  # memory_flat: RSS growth after the memory warm-up at most this (MiB a minute)
 
 
@@ -93,8 +106,32 @@ def register(benchmarks: argparse._SubParsersAction) -> None:
                         help="seconds before the memory growth is measured (rss_warm_mb; default: "
                              "min(60, seconds / 4))")
     parser.add_argument("--learner", default="default")
+    parser.add_argument("--instances", type=int, default=1, help="servers sharing one database (default 1)")
+    parser.add_argument("--db", default=None, help="database URL (default: a new SQLite file for one instance, "
+                        "a throwaway PostgreSQL server for several)")
+    parser.add_argument("--profile", type=Path, default=None, help="write each instance's CPU profile here")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
+
+
+def _children(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            if int(stat.read_text().rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(stat.parent.name))
+        except (OSError, ValueError, IndexError):
+            continue
+    return found
+
+
+def _tree_cpu_seconds(pid: int) -> float | None:
+    """CPU seconds of ``pid`` and of its children now alive (PostgreSQL's backends)."""
+    total = _cpu_seconds(pid)
+    if total is None:
+        return None
+    return total + sum(_cpu_seconds(child) or 0.0 for child in _children(pid))
 
 
 def _cpu_seconds(pid: int) -> float | None:
@@ -229,13 +266,16 @@ def _request(url: str, method: str = "GET", body: Any = None, token: str | None 
         return json.loads(response.read())
 
 
-def _start_server(folder: Path, port: int, host_token: str) -> tuple[subprocess.Popen, Path]:
-    log = folder / "server.log"
+def _start_server(folder: Path, port: int, host_token: str, db: str, name: str = "server",
+                  profile_to: Path | None = None) -> tuple[subprocess.Popen, Path]:
+    log = folder / f"{name}.log"
     env = {**os.environ, "BABBLER_HOST_TOKEN": host_token, "BABBLER_REQUIRE_TOKENS": "true",
            "BABBLER_FRONTEND_DIST": str(folder / "no-page"), "PYTHONUNBUFFERED": "1"}
+    if profile_to is not None:
+        env["BABBLER_PROFILE_TO"] = str(profile_to)
     with log.open("wb") as out:
         process = subprocess.Popen([sys.executable, "-m", "babbler", "serve", "--host", "127.0.0.1", "--port",
-                                    str(port), "--db", str(folder / "bench.sqlite3")],
+                                    str(port), "--db", db],
                                    stdout=out, stderr=subprocess.STDOUT, env=env)
     base = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 60
@@ -275,17 +315,25 @@ def _memory(samples: list[tuple[float, float]], memory_warmup: float) -> dict[st
             "memory_flat": None if growth is None else bool(growth <= FLAT_MB_PER_MIN)}
 
 
-async def _classroom(base: str, clients: list[_Client], seconds: float, warmup: float, host_token: str,
-                     pid: int, progress: bool, memory_warmup: float = 0.0) -> dict[str, Any]:
+async def _classroom(servers: list[tuple[str, int]], clients: list[_Client], seconds: float, warmup: float,
+                     host_token: str, progress: bool, memory_warmup: float = 0.0,
+                     db_pid: int | None = None) -> dict[str, Any]:
+    """Teach ``clients`` (client *i* on server *i* mod N) for ``seconds``; each server is (base URL, pid).
+
+    Returns the first server's metrics (memory figures of the first server), with ``instances``:
+    every server's own metrics, and ``db_cpu_percent`` when ``db_pid`` is given.
+    """
     start = time.monotonic()
     stop_at = start + seconds
     for client in clients:
         client.measure_from = start + warmup
-    url = base.replace("http://", "ws://")
-    tasks = [asyncio.create_task(_client(f"{url}/ws/robots/{c.robot_id}", c, stop_at, stop_at + 3.0))
-             for c in clients]
+    tasks = [asyncio.create_task(_client(
+        f"{servers[i % len(servers)][0].replace('http://', 'ws://')}/ws/robots/{c.robot_id}", c, stop_at,
+        stop_at + 3.0)) for i, c in enumerate(clients)]
+    pid = servers[0][1]
     rss_start = cpu_start = None
-    metrics: dict[str, Any] = {}
+    window = seconds - warmup
+    instances: list[dict[str, Any]] = []
     samples: list[tuple[float, float]] = []  # (seconds since start, RSS MiB), one a second until the end
     next_report = start + 5.0
     while not all(task.done() for task in tasks):
@@ -296,19 +344,27 @@ async def _classroom(base: str, clients: list[_Client], seconds: float, warmup: 
             if rss is not None:
                 samples.append((now - start, rss))
         if rss_start is None and now >= start + warmup:
-            rss_start, cpu_start = rss_mb(pid), (now, _cpu_seconds(pid))
-        if not metrics and now >= stop_at:
-            cpu_end = _cpu_seconds(pid)
-            metrics = await asyncio.to_thread(_request, f"{base}/api/host/metrics?window={seconds - warmup:g}",
-                                              token=host_token)
-            metrics["rss_end_mb"] = rss_mb(pid)
-            if metrics["rss_end_mb"] is not None:
-                samples.append((now - start, metrics["rss_end_mb"]))
-            if cpu_start is not None and cpu_start[1] is not None and cpu_end is not None:
-                metrics["server_cpu_percent"] = round(100 * (cpu_end - cpu_start[1]) / (now - cpu_start[0]), 1)
+            rss_start = rss_mb(pid)
+            cpu_start = (now, [_cpu_seconds(p) for _, p in servers],
+                         None if db_pid is None else _tree_cpu_seconds(db_pid))
+        if not instances and now >= stop_at:
+            cpu_end = [_cpu_seconds(p) for _, p in servers]
+            db_end = None if db_pid is None else _tree_cpu_seconds(db_pid)
+            for k, (base, server_pid) in enumerate(servers):
+                metrics = await asyncio.to_thread(_request, f"{base}/api/host/metrics?window={window:g}",
+                                                  token=host_token)
+                metrics["rss_end_mb"] = rss_mb(server_pid)
+                if cpu_start is not None and cpu_start[1][k] is not None and cpu_end[k] is not None:
+                    metrics["server_cpu_percent"] = round(100 * (cpu_end[k] - cpu_start[1][k]) / (now - cpu_start[0]),
+                                                          1)
+                instances.append(metrics)
+            if cpu_start is not None and cpu_start[2] is not None and db_end is not None:
+                instances[0]["db_cpu_percent"] = round(100 * (db_end - cpu_start[2]) / (now - cpu_start[0]), 1)
+            if instances[0]["rss_end_mb"] is not None:
+                samples.append((now - start, instances[0]["rss_end_mb"]))
         if progress and now >= next_report:
             next_report += 5.0
-            print(f"bench serve: {now - start:5.1f} s, {len(clients)} clients: "
+            print(f"bench serve: {now - start:5.1f} s, {len(clients)} clients on {len(servers)} instance(s): "
                   f"{sum(c.utterances for c in clients)} utterances, {sum(c.rewards for c in clients)} rewards, "
                   f"{sum(len(c.acks) for c in clients)} acks measured, "
                   f"{sum(c.error_messages + c.failed + c.unexpected_closes for c in clients)} errors, "
@@ -317,22 +373,41 @@ async def _classroom(base: str, clients: list[_Client], seconds: float, warmup: 
             for task in tasks:
                 task.cancel()
     await asyncio.gather(*tasks, return_exceptions=True)
-    if not metrics:
-        metrics = await asyncio.to_thread(_request, f"{base}/api/host/metrics?window={seconds - warmup:g}",
-                                          token=host_token)
-        metrics["rss_end_mb"] = rss_mb(pid)
-    metrics["rss_start_mb"] = rss_start
-    metrics.update(_memory(samples, memory_warmup))
-    return metrics
+    if not instances:
+        for base, server_pid in servers:
+            metrics = await asyncio.to_thread(_request, f"{base}/api/host/metrics?window={window:g}",
+                                              token=host_token)
+            metrics["rss_end_mb"] = rss_mb(server_pid)
+            instances.append(metrics)
+    summary = dict(instances[0])
+    summary["instances"] = instances
+    summary["rss_start_mb"] = rss_start
+    summary.update(_memory(samples, memory_warmup))
+    return summary
+
+
+def _timings(instances: list[dict[str, Any]], kind: str) -> dict[str, Any]:
+    """``kind``'s p50 (median over the instances), p99 and max (the worst instance's) and count (all)."""
+    figures = [m.get(kind, {}) for m in instances]
+    p50s = [f["p50_ms"] for f in figures if f.get("p50_ms") is not None]
+    p99s = [f["p99_ms"] for f in figures if f.get("p99_ms") is not None]
+    maxima = [f["max_ms"] for f in figures if f.get("max_ms") is not None]
+    return {"p50_ms": float(np.median(p50s)) if p50s else None, "p99_ms": max(p99s, default=None),
+            "max_ms": max(maxima, default=None), "count": sum(f.get("count") or 0 for f in figures)}
 
 
 def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = None, learner: str = "default",
-            progress: bool = False, memory_warmup: float | None = None) -> dict[str, Any]:
-    """Run the classroom; returns the summary that ``--json`` prints."""
+            progress: bool = False, memory_warmup: float | None = None, instances: int = 1,
+            db: str | None = None, profile: Path | None = None) -> dict[str, Any]:
+    """Run the classroom on ``instances`` servers sharing ``db``; returns the summary that ``--json`` prints."""
     if not 1 <= clients <= MAX_CLIENTS:
         raise ValueError(f"clients must be between 1 and {MAX_CLIENTS}, got {clients}")
     if not 2 <= seconds <= MAX_SECONDS:
         raise ValueError(f"seconds must be between 2 and {MAX_SECONDS}, got {seconds}")
+    if not 1 <= instances <= MAX_INSTANCES:
+        raise ValueError(f"instances must be between 1 and {MAX_INSTANCES}, got {instances}")
+    if instances > 1 and db is not None and not db.startswith("postgres"):
+        raise ValueError("several instances share a PostgreSQL database: pass --db postgresql://… or no --db")
     warmup = min(10.0, seconds / 4) if warmup is None else float(warmup)
     if not 0 <= warmup < seconds:
         raise ValueError(f"warmup must be in [0, seconds), got {warmup}")
@@ -342,26 +417,38 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
     host_token = secrets.token_urlsafe(32)
     load = round(os.getloadavg()[0], 2)
     chunks = {vowel: _vowel_chunks(vowel, seed=i) for i, vowel in enumerate(VOWELS)}
-    with tempfile.TemporaryDirectory(prefix="babbler-bench-serve-") as folder:
-        port = free_port()
-        process, log = _start_server(Path(folder), port, host_token)
-        base = f"http://127.0.0.1:{port}"
-        try:
-            pages = []
-            for i in range(clients):
-                robot = _request(f"{base}/api/robots", "POST",
-                                 {"name": f"robot {i + 1}", "learner": learner, "seed": i})
-                pages.append(_Client(robot["id"], robot["token"], chunks[VOWELS[i % len(VOWELS)]],
-                                     np.random.default_rng(i), 0.0))
-            if progress:
-                print(f"bench serve: server pid {process.pid} on port {port}, {clients} robots created; "
-                      f"{seconds:g} s of teaching ({warmup:g} s warm-up, {memory_warmup:g} s for memory)", file=sys.stderr,
-                      flush=True)
-            metrics = asyncio.run(_classroom(base, pages, seconds, warmup, host_token, process.pid, progress,
-                                             memory_warmup))
-        finally:
-            _stop_server(process)
-        server_log = log.read_text(errors="replace")
+    with tempfile.TemporaryDirectory(prefix="babbler-bench-serve-") as folder, ExitStack() as cleanup:
+        postgres = None
+        if db is None and instances > 1:
+            from babbler.store.scratch_postgres import PostgresServer
+
+            postgres = PostgresServer(durable=True).start()
+            cleanup.callback(postgres.stop)
+            db = postgres.new_database()
+        db = db or str(Path(folder) / "bench.sqlite3")
+        servers, logs = [], []
+        for k in range(instances):
+            port = free_port()
+            process, log = _start_server(Path(folder), port, host_token, db, f"server{k}",
+                                         None if profile is None else Path(f"{profile}.{k}"))
+            cleanup.callback(_stop_server, process)
+            servers.append((f"http://127.0.0.1:{port}", process.pid))
+            logs.append(log)
+        base = servers[0][0]
+        pages = []
+        for i in range(clients):
+            robot = _request(f"{base}/api/robots", "POST",
+                             {"name": f"robot {i + 1}", "learner": learner, "seed": i})
+            pages.append(_Client(robot["id"], robot["token"], chunks[VOWELS[i % len(VOWELS)]],
+                                 np.random.default_rng(i), 0.0))
+        if progress:
+            print(f"bench serve: {instances} server(s) (pids {[pid for _, pid in servers]}), {clients} robots "
+                  f"created; {seconds:g} s of teaching ({warmup:g} s warm-up, {memory_warmup:g} s for memory)",
+                  file=sys.stderr, flush=True)
+        metrics = asyncio.run(_classroom(servers, pages, seconds, warmup, host_token, progress, memory_warmup,
+                                         None if postgres is None else postgres.postmaster_pid()))
+        cleanup.close()
+        server_log = "".join(log.read_text(errors="replace") for log in logs)
     ack_p50, ack_p99, ack_max = percentiles_ms([a for c in pages for a in c.acks])
     detail = {
         "error_messages": sum(c.error_messages for c in pages),
@@ -371,13 +458,14 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
         "server_tracebacks": server_log.count("Traceback"),
     }
     seen = [text for c in pages for text in c.errors_seen][:10]
-    tick, state = metrics.get("tick", {}), metrics.get("state", {})
+    tick, state = _timings(metrics["instances"], "tick"), _timings(metrics["instances"], "state")
+    cpu = [m.get("server_cpu_percent") for m in metrics["instances"]]
     return {
         "clients": clients, "seconds": seconds, "warmup_s": warmup, "memory_warmup_s": memory_warmup,
-        "learner": learner,
-        "tick_p50_ms": tick.get("p50_ms"), "tick_p99_ms": tick.get("p99_ms"), "tick_max_ms": tick.get("max_ms"),
-        "ticks": tick.get("count"),
-        "state_p50_ms": state.get("p50_ms"), "state_p99_ms": state.get("p99_ms"),
+        "learner": learner, "instances": instances, "database": "postgresql" if db.startswith("postgres") else "sqlite",
+        "tick_p50_ms": tick["p50_ms"], "tick_p99_ms": tick["p99_ms"], "tick_max_ms": tick["max_ms"],
+        "ticks": tick["count"],
+        "state_p50_ms": state["p50_ms"], "state_p99_ms": state["p99_ms"],
         "ack_p50_ms": ack_p50, "ack_p99_ms": ack_p99, "ack_max_ms": ack_max,
         "acks": sum(len(c.acks) for c in pages),
         "rewards_sent": sum(c.rewards for c in pages), "utterances": sum(c.utterances for c in pages),
@@ -387,7 +475,11 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
         "rss_start_mb": metrics.get("rss_start_mb"), "rss_warm_mb": metrics.get("rss_warm_mb"),
         "rss_end_mb": metrics.get("rss_end_mb"), "rss_max_mb": metrics.get("rss_max_mb"),
         "rss_growth_mb_per_min": metrics.get("rss_growth_mb_per_min"), "memory_flat": metrics.get("memory_flat"),
-        "server_cpu_percent": metrics.get("server_cpu_percent"), "loadavg_1m": load,
+        "server_cpu_percent": None if None in cpu else round(sum(cpu), 1),
+        "db_cpu_percent": metrics.get("db_cpu_percent"), "loadavg_1m": load,
+        "per_instance": [{"tick_p50_ms": m.get("tick", {}).get("p50_ms"), "tick_p99_ms": m.get("tick", {}).get("p99_ms"),
+                          "ticks": m.get("tick", {}).get("count"), "server_cpu_percent": m.get("server_cpu_percent")}
+                         for m in metrics["instances"]],
     }
 
 
@@ -396,7 +488,8 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         summary = measure(args.clients, args.seconds, args.warmup, args.learner, progress=True,
-                          memory_warmup=args.memory_warmup)
+                          memory_warmup=args.memory_warmup, instances=args.instances, db=args.db,
+                          profile=args.profile)
     except ValueError as error:
         raise UsageError(str(error)) from None
     flat = {True: "flat", False: "NOT flat", None: "flatness unknown"}[summary["memory_flat"]]

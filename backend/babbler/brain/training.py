@@ -24,7 +24,7 @@ from tqdm import tqdm
 from babbler.acoustics import measure_formants
 from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.session import Pacing, TeachingSession
-from babbler.store import Store
+from babbler.store import Store, open_store
 from babbler.teachers.robot import build_teacher
 
 # The closing distance is the median over this many of a vowel's last answers: one answer's distance carries
@@ -93,7 +93,7 @@ def reopen_session(store: Store, robot_id: int) -> TeachingSession:
 def train(request: TrainingRequest, progress: bool = True, resume_robot: int | None = None) -> dict[str, Any]:
     """Run a training session (or resume robot ``resume_robot``'s); returns ``babbler train --json``'s summary."""
     request.db.parent.mkdir(parents=True, exist_ok=True)
-    with Store(request.db) as store:
+    with open_store(request.db) as store:
         session = open_session(request, store) if resume_robot is None else reopen_session(store, resume_robot)
         converged_at: dict[str, int | None] = {v: None for v in request.vowels}
         last_action: dict[str, Any] = {}

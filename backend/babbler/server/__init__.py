@@ -10,10 +10,8 @@
 - :mod:`.live` — one :class:`~.live.LiveSession` per connected robot: real-time ticks, teachers,
   rewards, undo, checkpoints, restore by replay, resuming after a drop;
 - :mod:`.board` — the host view: every robot with its curve;
-- :mod:`.durability` — acknowledged rewards on the disk, one sync for many;
 - :mod:`.metrics` — tick and reward timings, limits hit, refusals (logger ``babbler.server``);
 - :mod:`.security` — security headers, tokens kept out of the access log;
-- :mod:`.ledger` — token hashes and reward tallies in the store;
 - :mod:`.routes` — REST: access, robots and brain files, sessions and history, gallery, vowels, host;
 - :mod:`.models`, :mod:`.deps` — REST shapes and route dependencies (access checks included).
 """

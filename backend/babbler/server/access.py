@@ -41,7 +41,6 @@ import threading
 from dataclasses import dataclass
 from typing import Literal
 
-from babbler.server.ledger import read_token_hash, write_token_hash
 from babbler.server.settings import Settings
 from babbler.store import NotFoundError, Store
 
@@ -168,7 +167,7 @@ class Access:
         """A new token for the robot (its hash replaces any old one); returns the token itself."""
         token = new_token()
         hashed = hash_token(token)
-        write_token_hash(self.store, robot_id, hashed)
+        self.store.set_token_hash(robot_id, hashed)
         with self._lock:
             self._hashes[robot_id] = hashed
         return token
@@ -183,7 +182,7 @@ class Access:
             if robot_id in self._hashes:
                 return self._hashes[robot_id]
         try:
-            hashed = read_token_hash(self.store, robot_id)
+            hashed = self.store.token_hash(robot_id)
         except NotFoundError:
             return None  # not cached: the robot may be created later
         with self._lock:

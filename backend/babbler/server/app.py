@@ -16,12 +16,12 @@ from fastapi.staticfiles import StaticFiles
 from babbler import __version__
 from babbler.server import routes, ws
 from babbler.server.access import Access
-from babbler.server.durability import WalSync
 from babbler.server.live import LiveHub
 from babbler.server.metrics import Metrics
+from babbler.server.profiling import ThreadProfiles
 from babbler.server.security import SecurityHeaders, redact_access_log
 from babbler.server.settings import Settings
-from babbler.store import Store
+from babbler.store import open_store
 
 
 _DESCRIPTION = """A classroom of developmental robots learning vowels from Good / None / Bad rewards.
@@ -40,7 +40,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the app: ``/api/*`` routes, the robots' WebSocket at ``/ws/robots/{id}``, the host view's at
     ``/ws/host``, OpenAPI docs at ``/docs`` and the built page at ``/``.
 
-    The database (``settings.db_path``) is opened when the app starts (its lifespan) and
+    The database (``settings.store_url``) is opened when the app starts (its lifespan) and
     closed when it stops, after every live robot has been checkpointed. The host token is
     ``settings.host_token`` or, when unset, a random one made here (``app.state.host_token``).
     """
@@ -50,22 +50,25 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        workers = ThreadPoolExecutor(max_workers=settings.worker_threads, thread_name_prefix="babbler-worker")
+        profiles = ThreadProfiles() if settings.profile_to is not None else None
+        if profiles is not None:
+            profiles.enable_here()  # the event loop's thread
+        workers = ThreadPoolExecutor(max_workers=settings.worker_threads, thread_name_prefix="babbler-worker",
+                                     initializer=None if profiles is None else profiles.enable_here)
         asyncio.get_running_loop().set_default_executor(workers)
-        synchronous = "FULL" if settings.durability == "full" else "NORMAL"
-        store = await asyncio.to_thread(Store, settings.db_path, synchronous=synchronous)
-        wal = WalSync(settings.db_path, enabled=settings.durability == "rewards")
+        store = await asyncio.to_thread(open_store, settings.store_url, durability=settings.durability)
         app.state.store = store
-        app.state.hub = LiveHub(store, settings, metrics, wal)
+        app.state.hub = LiveHub(store, settings, metrics)
         app.state.access = Access(store, settings, host_token)
         try:
             yield
         finally:
             await app.state.hub.close_all()
             store.close()
-            wal.close()
             app.state.hub = app.state.store = app.state.access = None
             workers.shutdown(wait=False, cancel_futures=True)
+            if profiles is not None and settings.profile_to is not None:
+                profiles.dump(settings.profile_to)
 
     app = FastAPI(title="Babbler", version=__version__, description=_DESCRIPTION, docs_url="/docs",
                   redoc_url=None, lifespan=lifespan)

@@ -18,7 +18,6 @@ import time
 from typing import Any
 
 from babbler.brain.progress import Progress
-from babbler.server.ledger import reward_tally
 from babbler.server.live.hub import LiveHub
 from babbler.server.live.session import LiveSession
 from babbler.server.models import HostRobot, HostSnapshot
@@ -28,7 +27,7 @@ __all__ = ["offline_row", "snapshot"]
 
 def offline_row(store: Store, robot: Robot, points: int) -> dict[str, Any]:
     """The host view's row of a robot that is not open (blocking: reads the store)."""
-    tally = reward_tally(store, robot.id)
+    tally = store.reward_tally(robot.id)
     history = store.utterance_history(robot.id, limit=points)
     progress = Progress.from_log(history, {"good": tally.good, "none": tally.none, "bad": tally.bad}, points)
     return {

@@ -22,7 +22,9 @@ class Settings:
     Attributes:
         host: interface to bind; 127.0.0.1 unless told otherwise.
         port: TCP port.
-        db_path: the SQLite database file (created on first use).
+        db_path: the SQLite database file (created on first use), when ``database_url`` is unset.
+        database_url: ``postgresql://user:password@host:port/database`` to serve one school from one
+            database with several instances (``BABBLER_DATABASE_URL``; see docs/deployment.md), or None.
         frontend_dist: the built web page (``frontend/dist``); served at ``/`` when present.
         allowed_origins: browser origins (``"http://host:port"``) allowed to open a robot's
             WebSocket besides the server's own; a request without an Origin header (a
@@ -72,6 +74,8 @@ class Settings:
             ``M_ARENA_MAX``; 0 leaves its default of 8 per CPU): each worker thread would otherwise
             get an arena of its own that keeps its freed memory, and the server's resident memory
             would creep up for minutes.
+        profile_to: write a CPU profile of every server thread there at shutdown (see
+            :mod:`babbler.server.profiling`), or None.
         worker_threads: threads for brain and store work (the event loop's default executor):
             each live robot may have a tick and a state in flight, and waits for the database
             hold a thread, so a classroom needs more than Python's default (CPUs + 4).
@@ -80,6 +84,7 @@ class Settings:
     host: str = "127.0.0.1"
     port: int = 8000
     db_path: Path = field(default_factory=lambda: DEFAULT_DB)
+    database_url: str | None = field(default=None, repr=False)
     frontend_dist: Path = field(default_factory=lambda: FRONTEND_DIST)
     allowed_origins: tuple[str, ...] = ()
     max_message_bytes: int = 256 * 1024
@@ -107,10 +112,18 @@ class Settings:
     compute_slots: int = 0
     malloc_arenas: int = 2
     worker_threads: int = 64
+    profile_to: Path | None = None
+
+    @property
+    def store_url(self) -> str:
+        """What :func:`babbler.store.open_store` opens: ``database_url``, else ``sqlite:///<db_path>``."""
+        return self.database_url or f"sqlite:///{self.db_path}"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "db_path", Path(self.db_path))
         object.__setattr__(self, "frontend_dist", Path(self.frontend_dist))
+        if self.profile_to is not None:
+            object.__setattr__(self, "profile_to", Path(self.profile_to))
         object.__setattr__(self, "allowed_origins", tuple(o.rstrip("/").lower() for o in self.allowed_origins))
         for name in ("max_message_bytes", "max_messages_per_second", "flood_disconnect_after",
                      "max_brain_file_bytes", "checkpoint_every", "max_robots", "max_connections",
@@ -129,6 +142,8 @@ class Settings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+        if self.database_url is not None and "://" not in self.database_url:
+            raise ValueError(f"database_url must be a URL such as postgresql://…, got {self.database_url!r}")
         if self.durability not in ("rewards", "full"):
             raise ValueError(f"durability must be 'rewards' or 'full', got {self.durability!r}")
         if self.teacher not in TEACHER_MODES:
@@ -188,6 +203,8 @@ def _parse(name: str, text: str) -> Any:
     defaults = Settings.__dataclass_fields__[name].default
     if name in ("db_path", "frontend_dist"):
         return Path(text)
+    if name == "profile_to":
+        return Path(text) if text.strip() else None
     if name == "require_tokens":
         lowered = text.strip().lower()
         if lowered in ("", "auto"):
@@ -197,7 +214,7 @@ def _parse(name: str, text: str) -> Any:
         if lowered in ("0", "false", "no", "off"):
             return False
         raise ValueError(f"BABBLER_REQUIRE_TOKENS={text!r} must be true, false or auto")
-    if name == "host_token":
+    if name in ("host_token", "database_url"):
         return text.strip() or None
     if name == "allowed_origins":
         return tuple(part.strip() for part in text.split(",") if part.strip())

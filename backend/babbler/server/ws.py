@@ -60,7 +60,7 @@ from pydantic import ValidationError
 from babbler.server import board
 from babbler.server.access import Access
 from babbler.server.live import LiveHub, LiveSession
-from babbler.server.live.hub import RobotFull
+from babbler.server.live.hub import RobotElsewhere, RobotFull
 from babbler.server.live.session import UNDO_KEPT
 from babbler.server.metrics import Metrics
 from babbler.server.protocol import (
@@ -325,6 +325,10 @@ async def _handshake(websocket: WebSocket, peer: SocketPeer, gate: _Gate, hub: L
         return None
     try:
         return await hub.join(robot_id, peer)
+    except RobotElsewhere as elsewhere:
+        peer.error("refused", f"{elsewhere}; open it there, or wait until it is closed")
+        await peer.close(CLOSE_FULL, "the robot is live on another instance")
+        return None
     except RobotFull as full:
         peer.error("refused", f"{full}; close one of its pages first")
         await peer.close(CLOSE_FULL, "the robot has its maximum of pages")

@@ -1,45 +1,53 @@
-"""The durable memory: robots, sessions, every tick and reward, and brain checkpoints in SQLite.
+"""The durable memory: robots, sessions, every tick and reward, and brain checkpoints, in SQL.
 
-Durability. The database runs in WAL mode. Each :meth:`Store.record_tick`,
-:meth:`Store.record_reward` and :meth:`Store.undo_reward` is one transaction, committed
-before the method returns; with ``synchronous=FULL`` (the default) the commit also waits
-for the disk. A killed process (``kill -9``) loses only the transaction in flight: a
-committed transaction is in the WAL file whatever the synchronous mode, and the next open
-replays it. ``FULL`` adds the same guarantee for a power loss or an OS crash.
+:class:`SqlStore` is the one implementation of the :class:`~babbler.store.port.Store`
+protocol, on SQLAlchemy Core; what differs between SQLite and PostgreSQL is in
+:mod:`babbler.store.backends`. Open one with :func:`babbler.store.open_store`.
 
-Resuming a robot: take :meth:`Store.latest_checkpoint`, rebuild the brain from its tree,
-then feed it :meth:`Store.events_after` the checkpoint's ``seq``: every tick, reward and
+Durability. Each :meth:`SqlStore.record_tick`, :meth:`SqlStore.record_reward` and
+:meth:`SqlStore.undo_reward` is one transaction, committed before the method returns. With
+``durability="full"`` the commit also waits for the disk; with ``"rewards"`` it need not,
+and :meth:`SqlStore.make_durable` waits until every commit made so far is on the disk (the
+server calls it before acknowledging a reward). A killed process (``kill -9``) loses only
+the transaction in flight either way: a committed transaction is in SQLite's WAL file or
+PostgreSQL's WAL, and the next open replays it.
+
+Resuming a robot: take :meth:`SqlStore.latest_checkpoint`, rebuild the brain from its tree,
+then feed it :meth:`SqlStore.events_after` the checkpoint's ``seq``: every tick, reward and
 undo logged after the checkpoint, in the order they happened (a reward that arrived
 after the checkpoint for an utterance before it is in there too).
 
-Threads. One connection is shared (``check_same_thread=False``); every method holds an
-internal lock while it uses it, reads included, because a read on a connection that
-another thread is writing through would see that thread's uncommitted rows. Calls are
-therefore serialised: use one ``Store`` per process, from as many threads (or an asyncio
-app's executor) as you like. Other processes may open the same file; SQLite's own locking
-and ``busy_timeout`` arbitrate.
+Threads. Call a store from as many threads (or an asyncio app's executor) as you like. On
+SQLite the calls are serialised on one connection; on PostgreSQL each runs on a pooled
+connection of its own. Several processes may open one database: SQLite's locking and
+``busy_timeout``, or PostgreSQL's row locks, arbitrate; :meth:`SqlStore.claim_robot` says
+which process serves a live robot.
 """
 
 from __future__ import annotations
 
 import json
-import sqlite3
-import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from sqlalchemy import Connection, CursorResult, RowMapping
+from sqlalchemy.exc import DBAPIError, SQLAlchemyError
 
 from babbler import serialization
 from babbler.store import brain_file
+from babbler.store.backends import Backend
 from babbler.store.errors import BrainFileError, NotFoundError, StoreError
 from babbler.store.history import history_csv
+from babbler.store.port import LogEvent
 from babbler.store.records import (
     Checkpoint,
     RewardRow,
+    RewardTally,
     RewardUndo,
     Robot,
     Session,
@@ -60,77 +68,77 @@ from babbler.store.records import (
 from babbler.store.schema import MIGRATIONS, Migration, migrate
 
 CHECKPOINTS_KEPT = 3
-BUSY_TIMEOUT_MS = 5000
-SYNCHRONOUS_MODES = ("FULL", "NORMAL")
-_PAGE = 256  # rows fetched per query while iterating, so the lock is never held across a yield
-
-LogEvent = TickRow | RewardRow | RewardUndo
+_PAGE = 256  # rows fetched per query while iterating, so no connection is held across a yield
 
 
-class Store:
-    """A Babbler database file.
+
+class SqlStore:
+    """A Babbler database behind a :class:`~babbler.store.backends.Backend` (use :func:`~babbler.store.open_store`).
 
     Args:
-        path: the SQLite file; its parent directories are created. The app's default is
-            :data:`babbler.paths.DEFAULT_DB`.
-        synchronous: ``"FULL"`` (each commit waits for the disk) or ``"NORMAL"`` (a power
-            loss may lose the last commits; a killed process loses nothing committed).
+        backend: the database (it is closed with the store, also when opening fails).
         migrations: the schema migrations to apply (tests inject their own).
 
     Raises:
-        StoreError: the file is not a usable SQLite database, or a migration failed.
+        StoreError: the database is not usable, or a migration failed.
         SchemaVersionError: the database is newer than this build knows.
     """
 
-    def __init__(
-        self,
-        path: str | Path,
-        *,
-        synchronous: str = "FULL",
-        migrations: Sequence[Migration] = MIGRATIONS,
-    ) -> None:
-        if synchronous not in SYNCHRONOUS_MODES:
-            raise ValueError(f"synchronous must be one of {SYNCHRONOUS_MODES}, got {synchronous!r}")
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._lock = threading.RLock()
+    def __init__(self, backend: Backend, migrations: Sequence[Migration] = MIGRATIONS) -> None:
+        self._backend = backend
+        self.where = backend.where
+        self.path: Path | None = getattr(backend, "path", None)
         try:
-            self._db = sqlite3.connect(
-                self.path, isolation_level=None, check_same_thread=False, timeout=BUSY_TIMEOUT_MS / 1000
-            )
-        except sqlite3.Error as error:
-            raise StoreError(f"cannot open {self.path}: {error}") from None
-        try:
-            self._db.row_factory = sqlite3.Row
-            self._db.execute(f"PRAGMA busy_timeout = {BUSY_TIMEOUT_MS}")
-            (mode,) = self._db.execute("PRAGMA journal_mode = WAL").fetchone()
-            if mode.lower() != "wal":
-                raise StoreError(f"{self.path}: cannot switch the database to WAL mode (got {mode!r})")
-            self._db.execute(f"PRAGMA synchronous = {synchronous}")
-            self._db.execute("PRAGMA foreign_keys = ON")
-            self.schema_version = migrate(self._db, migrations)
-        except sqlite3.DatabaseError as error:
-            self._db.close()
-            raise StoreError(f"{self.path} is not a usable Babbler database: {error}") from None
+            with backend.connection() as connection:
+                backend.begin_migration(connection)
+                try:
+                    self.schema_version = migrate(connection, migrations)
+                    connection.exec_driver_sql("COMMIT")
+                except BaseException:
+                    _rollback(connection)
+                    raise
+        except DBAPIError as error:
+            backend.close()
+            raise StoreError(f"{self.where} is not a usable Babbler database: {error.orig}") from None
         except BaseException:
-            self._db.close()
+            backend.close()
             raise
 
     # ------------------------------------------------------------ lifecycle
     def close(self) -> None:
         """Close the database (idempotent)."""
-        with self._lock:
-            self._db.close()
+        self._backend.close()
 
-    def __enter__(self) -> Store:
+    def __enter__(self) -> SqlStore:
         return self
 
     def __exit__(self, *exc_info: object) -> None:
         self.close()
 
     def integrity_check(self) -> str:
-        """The result of ``PRAGMA integrity_check``: ``"ok"`` for a healthy database."""
-        return "\n".join(row[0] for row in self._read("PRAGMA integrity_check"))
+        """``"ok"`` for a healthy database (SQLite: ``PRAGMA integrity_check``; PostgreSQL: it answers)."""
+        with self._backend.connection() as connection:
+            return self._backend.integrity_check(connection)
+
+    def make_durable(self) -> None:
+        """Return once everything committed so far is on the disk (blocking: call it from a worker thread).
+
+        Raises:
+            OSError: the disk sync failed (do not acknowledge what was committed).
+        """
+        self._backend.make_durable()
+
+    def claim_robot(self, robot_id: int) -> bool:
+        """Take the right to serve ``robot_id`` live from this process; False when another holds it.
+
+        On PostgreSQL the claim is a session advisory lock: it lasts until :meth:`release_robot`,
+        :meth:`close`, or the death of this process.
+        """
+        return self._backend.claim(robot_id)
+
+    def release_robot(self, robot_id: int) -> None:
+        """Give up :meth:`claim_robot` (nothing happens when it was not held)."""
+        self._backend.release(robot_id)
 
     # --------------------------------------------------------------- robots
     def create_robot(self, name: str, learner: str, voice: str, config: dict[str, Any]) -> int:
@@ -155,7 +163,7 @@ class Store:
     def delete_robot(self, robot_id: int) -> None:
         """Delete a robot with its sessions, utterances, rewards and checkpoints; raises :class:`NotFoundError`."""
         with self._transaction() as db:
-            if db.execute("DELETE FROM robots WHERE id = ?", (robot_id,)).rowcount == 0:
+            if db.run("DELETE FROM robots WHERE id = ?", (robot_id,)).rowcount == 0:
                 raise NotFoundError(f"robot {robot_id} does not exist")
 
     def update_robot_stats(self, robot_id: int, ticks: int, contexts: int) -> None:
@@ -163,7 +171,7 @@ class Store:
         check_count(ticks, "ticks")
         check_count(contexts, "contexts")
         with self._transaction() as db:
-            updated = db.execute(
+            updated = db.run(
                 "UPDATE robots SET ticks = ?, contexts = ? WHERE id = ?", (int(ticks), int(contexts), robot_id)
             )
             if updated.rowcount == 0:
@@ -183,11 +191,10 @@ class Store:
         check_finite(started_at, "started_at")
         with self._transaction() as db:
             _require_robot(db, robot_id)
-            cursor = db.execute(
+            return db.new_id(
                 "INSERT INTO sessions (robot_id, teacher, config, started_at) VALUES (?, ?, ?, ?)",
                 (robot_id, teacher, config_json, float(started_at)),
             )
-            return int(cursor.lastrowid)
 
     def end_session(self, session_id: int, *, ended_at: float | None = None) -> None:
         """Mark a session ended at ``ended_at`` (unix seconds, default now); ending it again changes nothing."""
@@ -195,7 +202,7 @@ class Store:
         check_finite(ended_at, "ended_at")
         with self._transaction() as db:
             _require_session(db, session_id)
-            db.execute(
+            db.run(
                 "UPDATE sessions SET ended_at = ? WHERE id = ? AND ended_at IS NULL", (float(ended_at), session_id)
             )
 
@@ -236,18 +243,17 @@ class Store:
                 )
             if session["ended_at"] is not None:
                 raise ValueError(f"session {record.session_id} has ended; start a new one to log ticks")
-            taken = db.execute(
-                "SELECT 1 FROM utterances WHERE robot_id = ? AND tick = ?", (record.robot_id, int(record.tick))
-            ).fetchone()
+            taken = db.row(
+                "SELECT id FROM utterances WHERE robot_id = ? AND tick = ?", (record.robot_id, int(record.tick))
+            )
             if taken is not None:
                 raise ValueError(f"robot {record.robot_id} already has tick {record.tick} logged")
             seq = _next_seq(db, record.robot_id)
-            cursor = db.execute(
+            return db.new_id(
                 "INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, context, action,"
                 " hl, teacher, target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (*values, seq),
             )
-            return int(cursor.lastrowid)
 
     def ticks_after(self, robot_id: int, tick: int) -> Iterator[TickRow]:
         """The robot's logged ticks with index greater than ``tick``, in tick order.
@@ -260,8 +266,8 @@ class Store:
             NotFoundError: the robot does not exist (raised by this call, not at the first item).
         """
         check_int(tick, "tick")
-        with self._lock:
-            _require_robot(self._db, robot_id)
+        with self._backend.connection() as connection:
+            _require_robot(_Db(connection, self._backend.mark), robot_id)
         return self._ticks_after(robot_id, int(tick))
 
     def _ticks_after(self, robot_id: int, tick: int) -> Iterator[TickRow]:
@@ -287,8 +293,8 @@ class Store:
             NotFoundError: the robot does not exist (raised by this call, not at the first item).
         """
         check_int(seq, "seq")
-        with self._lock:
-            last = _require_robot(self._db, robot_id)["last_seq"]
+        with self._backend.connection() as connection:
+            last = _require_robot(_Db(connection, self._backend.mark), robot_id)["last_seq"]
         return self._events_between(robot_id, int(seq), last)
 
     def _events_between(self, robot_id: int, seq: int, last: int) -> Iterator[LogEvent]:
@@ -351,7 +357,7 @@ class Store:
         if note is not None:
             check_text(note, "note")
         with self._transaction() as db:
-            row = db.execute("SELECT robot_id FROM utterances WHERE id = ?", (int(utterance_id),)).fetchone()
+            row = db.row("SELECT robot_id FROM utterances WHERE id = ?", (int(utterance_id),))
             if row is not None and robot_id in (None, row["robot_id"]):
                 linked, owner = int(utterance_id), row["robot_id"]
             elif robot_id is None:
@@ -363,12 +369,11 @@ class Store:
             else:
                 linked, owner = None, robot_id
             seq = _next_seq(db, owner)
-            cursor = db.execute(
+            return db.new_id(
                 "INSERT INTO rewards (robot_id, utterance_id, raw_utterance_id, seq, label, source, received_at,"
                 " applied, note) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (owner, linked, int(utterance_id), seq, label, source, float(received_at), int(bool(applied)), note),
             )
-            return int(cursor.lastrowid)
 
     def rewards_for(self, utterance_id: int) -> list[RewardRow]:
         """The reward events naming utterance ``utterance_id``, in arrival order (undone ones included)."""
@@ -391,7 +396,7 @@ class Store:
         """
         check_finite(at, "at")
         with self._transaction() as db:
-            row = db.execute("SELECT robot_id, applied, undone_at FROM rewards WHERE id = ?", (reward_id,)).fetchone()
+            row = db.row("SELECT robot_id, applied, undone_at FROM rewards WHERE id = ?", (reward_id,))
             if row is None:
                 raise NotFoundError(f"reward {reward_id} does not exist")
             if not row["applied"]:
@@ -399,7 +404,7 @@ class Store:
             if row["undone_at"] is not None:
                 raise ValueError(f"reward {reward_id} was already undone at {row['undone_at']}")
             seq = _next_seq(db, row["robot_id"])
-            db.execute("UPDATE rewards SET undone_at = ?, undo_seq = ? WHERE id = ?", (float(at), seq, reward_id))
+            db.run("UPDATE rewards SET undone_at = ?, undo_seq = ? WHERE id = ?", (float(at), seq, reward_id))
 
     def _rewards_by_utterance(self, utterance_ids: list[int]) -> dict[int, list[RewardRow]]:
         marks = ",".join("?" * len(utterance_ids))
@@ -432,8 +437,10 @@ class Store:
         if session_id is not None:
             query += " AND u.session_id = ?"
             params.append(session_id)
-        query += " ORDER BY u.tick DESC LIMIT ?"
-        params.append(-1 if limit is None else int(limit))
+        query += " ORDER BY u.tick DESC"
+        if limit is not None:
+            query += " LIMIT ?"
+            params.append(int(limit))
         rows = self._read(query, tuple(params))
         return [_history_row(row) for row in reversed(rows)]
 
@@ -540,23 +547,86 @@ class Store:
             _insert_checkpoint(db, robot_id, content.tick, 0, blob)
             return robot_id
 
+    # --------------------------------------------------------- access and tally
+    def token_hash(self, robot_id: int) -> str | None:
+        """The stored hash of the robot's access token (None when it has none); raises NotFoundError."""
+        rows = self._read("SELECT token_hash FROM robots WHERE id = ?", (robot_id,))
+        if not rows:
+            raise NotFoundError(f"robot {robot_id} does not exist")
+        value = rows[0]["token_hash"]
+        return value if isinstance(value, str) else None
+
+    def set_token_hash(self, robot_id: int, token_hash: str | None) -> None:
+        """Replace the robot's token hash (committed before returning); raises NotFoundError."""
+        with self._transaction() as db:
+            if db.run("UPDATE robots SET token_hash = ? WHERE id = ?", (token_hash, robot_id)).rowcount == 0:
+                raise NotFoundError(f"robot {robot_id} does not exist")
+
+    def reward_tally(self, robot_id: int) -> RewardTally:
+        """Counts of the robot's applied, not undone rewards per label (all its sessions)."""
+        rows = self._read(
+            "SELECT label, COUNT(*) AS n FROM rewards WHERE robot_id = ? AND applied = 1 AND undone_at IS NULL"
+            " GROUP BY label",
+            (robot_id,),
+        )
+        counts = {row["label"]: int(row["n"]) for row in rows}
+        return RewardTally(good=counts.get("good", 0), none=counts.get("none", 0), bad=counts.get("bad", 0))
+
     # ------------------------------------------------------------ internals
     @contextmanager
-    def _transaction(self) -> Iterator[sqlite3.Connection]:
+    def _transaction(self) -> Iterator[_Db]:
         """One write transaction, committed on success and rolled back on any exception."""
-        with self._lock:
-            self._db.execute("BEGIN IMMEDIATE")
+        with self._backend.connection() as connection:
+            self._backend.begin(connection)
             try:
-                yield self._db
-                self._db.execute("COMMIT")
+                yield _Db(connection, self._backend.mark)
+                connection.exec_driver_sql("COMMIT")
             except BaseException:
-                if self._db.in_transaction:
-                    self._db.execute("ROLLBACK")
+                _rollback(connection)
                 raise
 
-    def _read(self, query: str, params: tuple[Any, ...] = ()) -> list[sqlite3.Row]:
-        with self._lock:
-            return self._db.execute(query, params).fetchall()
+    def _read(self, query: str, params: tuple[Any, ...] = ()) -> list[RowMapping]:
+        with self._backend.connection() as connection:
+            return _Db(connection, self._backend.mark).rows(query, params)
+
+
+class _Db:
+    """A connection that takes the store's ``?`` placeholders (one SQL text for both dialects).
+
+    Statements go to the driver as they are (``exec_driver_sql``), with ``?`` turned into the
+    driver's own mark once per query text: SQLAlchemy's statement compilation was most of a
+    call's cost (docs/decisions/store.md).
+    """
+
+    def __init__(self, connection: Connection, mark: str) -> None:
+        self.connection = connection
+        self.mark = mark
+
+    def run(self, query: str, params: tuple[Any, ...] = ()) -> CursorResult:
+        return self.connection.exec_driver_sql(_statement(query, self.mark), params)
+
+    def rows(self, query: str, params: tuple[Any, ...] = ()) -> list[RowMapping]:
+        return list(self.run(query, params).mappings())
+
+    def row(self, query: str, params: tuple[Any, ...] = ()) -> RowMapping | None:
+        return self.run(query, params).mappings().first()
+
+    def new_id(self, insert: str, params: tuple[Any, ...]) -> int:
+        """Run an ``INSERT`` and return the new row's id."""
+        return int(self.run(insert + " RETURNING id", params).scalar_one())
+
+
+@lru_cache(maxsize=1024)
+def _statement(query: str, mark: str) -> str:
+    """``query`` with its ``?`` marks written as the driver's ``mark`` (``?`` or ``%s``)."""
+    return query if mark == "?" else query.replace("%", "%%").replace("?", mark)
+
+
+def _rollback(connection: Connection) -> None:
+    try:
+        connection.exec_driver_sql("ROLLBACK")
+    except SQLAlchemyError:
+        pass  # SQLite already rolled back (or no transaction had begun): nothing to undo
 
 
 def _config_json(config: Any) -> str:
@@ -566,52 +636,49 @@ def _config_json(config: Any) -> str:
 
 
 def _insert_robot(
-    db: sqlite3.Connection, name: str, learner: str, voice: str, config_json: str, *, ticks: int, contexts: int
+    db: _Db, name: str, learner: str, voice: str, config_json: str, *, ticks: int, contexts: int
 ) -> int:
-    cursor = db.execute(
+    return db.new_id(
         "INSERT INTO robots (name, learner, voice, config, created_at, ticks, contexts) VALUES (?, ?, ?, ?, ?, ?, ?)",
         (name, learner, voice, config_json, time.time(), ticks, contexts),
     )
-    return int(cursor.lastrowid)
 
 
-def _insert_checkpoint(db: sqlite3.Connection, robot_id: int, tick: int, seq: int, blob: bytes) -> int:
-    cursor = db.execute(
+def _insert_checkpoint(db: _Db, robot_id: int, tick: int, seq: int, blob: bytes) -> int:
+    checkpoint_id = db.new_id(
         "INSERT INTO checkpoints (robot_id, tick, seq, created_at, brain) VALUES (?, ?, ?, ?, ?)",
         (robot_id, tick, seq, time.time(), blob),
     )
-    db.execute(
+    db.run(
         "DELETE FROM checkpoints WHERE robot_id = ? AND id NOT IN"
         " (SELECT id FROM checkpoints WHERE robot_id = ? ORDER BY id DESC LIMIT ?)",
         (robot_id, robot_id, CHECKPOINTS_KEPT),
     )
-    return int(cursor.lastrowid)
+    return checkpoint_id
 
 
-def _require_robot(db: sqlite3.Connection, robot_id: int) -> sqlite3.Row:
-    row = db.execute("SELECT id, last_seq FROM robots WHERE id = ?", (robot_id,)).fetchone()
+def _require_robot(db: _Db, robot_id: int) -> RowMapping:
+    row = db.row("SELECT id, last_seq FROM robots WHERE id = ?", (robot_id,))
     if row is None:
         raise NotFoundError(f"robot {robot_id} does not exist")
     return row
 
 
-def _require_session(db: sqlite3.Connection, session_id: int) -> sqlite3.Row:
-    row = db.execute("SELECT robot_id, ended_at FROM sessions WHERE id = ?", (session_id,)).fetchone()
+def _require_session(db: _Db, session_id: int) -> RowMapping:
+    row = db.row("SELECT robot_id, ended_at FROM sessions WHERE id = ?", (session_id,))
     if row is None:
         raise NotFoundError(f"session {session_id} does not exist")
     return row
 
 
-def _next_seq(db: sqlite3.Connection, robot_id: int) -> int:
-    row = db.execute(
-        "UPDATE robots SET last_seq = last_seq + 1 WHERE id = ? RETURNING last_seq", (robot_id,)
-    ).fetchone()
+def _next_seq(db: _Db, robot_id: int) -> int:
+    row = db.row("UPDATE robots SET last_seq = last_seq + 1 WHERE id = ? RETURNING last_seq", (robot_id,))
     if row is None:
         raise NotFoundError(f"robot {robot_id} does not exist")
-    return int(row[0])
+    return int(row["last_seq"])
 
 
-def _robot(row: sqlite3.Row) -> Robot:
+def _robot(row: RowMapping) -> Robot:
     return Robot(
         id=row["id"],
         name=row["name"],
@@ -624,7 +691,7 @@ def _robot(row: sqlite3.Row) -> Robot:
     )
 
 
-def _session(row: sqlite3.Row) -> Session:
+def _session(row: RowMapping) -> Session:
     return Session(
         id=row["id"],
         robot_id=row["robot_id"],
@@ -635,7 +702,7 @@ def _session(row: sqlite3.Row) -> Session:
     )
 
 
-def _reward(row: sqlite3.Row) -> RewardRow:
+def _reward(row: RowMapping) -> RewardRow:
     return RewardRow(
         id=row["id"],
         robot_id=row["robot_id"],
@@ -651,7 +718,7 @@ def _reward(row: sqlite3.Row) -> RewardRow:
     )
 
 
-def _tick(row: sqlite3.Row, rewards: tuple[RewardRow, ...]) -> TickRow:
+def _tick(row: RowMapping, rewards: tuple[RewardRow, ...]) -> TickRow:
     return TickRow(
         id=row["id"],
         session_id=row["session_id"],
@@ -671,7 +738,7 @@ def _tick(row: sqlite3.Row, rewards: tuple[RewardRow, ...]) -> TickRow:
     )
 
 
-def _history_row(row: sqlite3.Row) -> dict[str, Any]:
+def _history_row(row: RowMapping) -> dict[str, Any]:
     action = decode_action(row["action"])
     return {
         "id": row["id"],

@@ -125,6 +125,19 @@ class RewardRow:
 
 
 @dataclass(frozen=True)
+class RewardTally:
+    """A robot's applied rewards that are not undone, by label; ``balance`` is good minus bad."""
+
+    good: int = 0
+    none: int = 0
+    bad: int = 0
+
+    @property
+    def balance(self) -> int:
+        return self.good - self.bad
+
+
+@dataclass(frozen=True)
 class RewardUndo:
     """The event of undoing reward ``reward_id`` at ``undone_at`` (seconds); ``seq`` places it."""
 

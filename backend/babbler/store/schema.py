@@ -1,13 +1,22 @@
 """The database schema as an ordered list of migrations, and the code that applies them.
 
+The tables are SQLAlchemy Core :class:`~sqlalchemy.Table` objects, so one definition gives
+the DDL of both SQLite and PostgreSQL (64-bit ids, ``BLOB``/``BYTEA``, the partial unique
+index of undos). A migration step is either an SQL statement or a function of an Alembic
+:class:`~alembic.operations.Operations` bound to the open transaction (``op.add_column``,
+``op.create_index``, …), which writes the dialect's own DDL.
+
 A database records which migrations it has seen in ``schema_version`` (one row per
-version). Opening a database applies the missing ones, in order, in a single
-transaction: either the database reaches the newest version or it stays as it was. A
-database at a version newer than this build knows is refused (:class:`SchemaVersionError`)
-rather than written to by code that does not understand it.
+version; SQLite files written before the store had a seam use the same table, so they open
+as they are). Opening a database applies the missing ones, in order, in a single
+transaction: either the database reaches the newest version or it stays as it was (DDL is
+transactional in both SQLite and PostgreSQL). A database at a version newer than this build
+knows is refused (:class:`SchemaVersionError`) rather than written to by code that does not
+understand it. Two processes opening one database at once migrate it once: the transaction
+takes the database's write lock (SQLite) or an advisory lock (PostgreSQL) first.
 
 To change the schema, append a :class:`Migration` with the next version number; never
-edit one that has shipped.
+edit one that has shipped (:data:`V1` included: it is what version 1 *was*).
 
 Every learner-visible event of a robot (a tick, a reward, the undoing of a reward) takes
 the next value of the robot's ``last_seq`` counter, stored in the event's ``seq`` column.
@@ -17,12 +26,34 @@ it are exactly those with a larger ``seq``, in ``seq`` order.
 
 from __future__ import annotations
 
-import sqlite3
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from alembic.operations import Operations
+from alembic.runtime.migration import MigrationContext
+from sqlalchemy import (
+    BigInteger,
+    CheckConstraint,
+    Column,
+    Connection,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    LargeBinary,
+    MetaData,
+    Table,
+    Text,
+    UniqueConstraint,
+    inspect,
+    text,
+)
+from sqlalchemy.exc import SQLAlchemyError
+
 from babbler.store.errors import SchemaVersionError, StoreError
+
+Step = str | Callable[[Operations], None]
 
 
 @dataclass(frozen=True)
@@ -31,116 +62,128 @@ class Migration:
 
     Attributes:
         version: the schema version the database has after this step (1, 2, …).
-        statements: SQL statements run in order, inside the migration transaction.
+        statements: run in order inside the migration transaction; each is an SQL statement
+            (text both dialects accept) or a function given an Alembic ``Operations``.
     """
 
     version: int
-    statements: tuple[str, ...]
+    statements: tuple[Step, ...]
 
 
-_V1 = Migration(
-    version=1,
-    statements=(
-        """
-        CREATE TABLE robots (
-            id          INTEGER PRIMARY KEY AUTOINCREMENT,
-            name        TEXT    NOT NULL,
-            learner     TEXT    NOT NULL,
-            voice       TEXT    NOT NULL,
-            config      TEXT    NOT NULL,               -- JSON object
-            created_at  REAL    NOT NULL,               -- unix seconds
-            ticks       INTEGER NOT NULL DEFAULT 0,     -- ticks lived, as last reported by the brain
-            contexts    INTEGER NOT NULL DEFAULT 0,     -- contexts known, as last reported by the brain
-            last_seq    INTEGER NOT NULL DEFAULT 0,     -- newest event sequence number (see module doc)
-            token_hash  TEXT                            -- secret: hash of the robot's access token, if any
-        )
-        """,
-        """
-        CREATE TABLE sessions (
-            id          INTEGER PRIMARY KEY AUTOINCREMENT,
-            robot_id    INTEGER NOT NULL REFERENCES robots(id) ON DELETE CASCADE,
-            teacher     TEXT    NOT NULL,
-            config      TEXT    NOT NULL,               -- JSON object
-            started_at  REAL    NOT NULL,               -- unix seconds
-            ended_at    REAL                            -- unix seconds; NULL while running
-        )
-        """,
-        "CREATE INDEX sessions_by_robot ON sessions(robot_id)",
-        """
-        CREATE TABLE utterances (
-            id              INTEGER PRIMARY KEY AUTOINCREMENT,
-            session_id      INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
-            robot_id        INTEGER NOT NULL REFERENCES robots(id) ON DELETE CASCADE,
-            tick            INTEGER NOT NULL,
-            seq             INTEGER NOT NULL,
-            context_id      INTEGER,
-            is_new_context  INTEGER NOT NULL CHECK (is_new_context IN (0, 1)),
-            context         BLOB    NOT NULL,           -- 725 little-endian float32
-            action          BLOB,                       -- 10 little-endian float64 in [0, 1]; NULL = silence
-            hl              TEXT,                       -- JSON object of the 10 HL values (physical units)
-            teacher         TEXT    NOT NULL,
-            target          TEXT,                       -- vowel the teacher wanted, when known
-            distance        REAL,                       -- distance to the target, when known
-            created_at      REAL    NOT NULL,           -- seconds
-            UNIQUE (robot_id, tick),
-            UNIQUE (robot_id, seq)
-        )
-        """,
-        "CREATE INDEX utterances_by_session ON utterances(session_id, tick)",
-        """
-        CREATE TABLE rewards (
-            id                INTEGER PRIMARY KEY AUTOINCREMENT,
-            robot_id          INTEGER NOT NULL REFERENCES robots(id) ON DELETE CASCADE,
-            utterance_id      INTEGER REFERENCES utterances(id) ON DELETE CASCADE,  -- NULL: unknown utterance
-            raw_utterance_id  INTEGER NOT NULL,         -- the id the reward named, as received
-            seq               INTEGER NOT NULL,
-            label             TEXT    NOT NULL CHECK (label IN ('good', 'none', 'bad')),
-            source            TEXT    NOT NULL,
-            received_at       REAL    NOT NULL,         -- seconds
-            applied           INTEGER NOT NULL CHECK (applied IN (0, 1)),
-            note              TEXT,                     -- why not applied: "duplicate", "late", …
-            undone_at         REAL,                     -- seconds; NULL unless undone
-            undo_seq          INTEGER,                  -- event sequence number of the undo
-            UNIQUE (robot_id, seq)
-        )
-        """,
-        "CREATE INDEX rewards_by_utterance ON rewards(utterance_id, id)",
-        "CREATE UNIQUE INDEX rewards_by_undo ON rewards(robot_id, undo_seq) WHERE undo_seq IS NOT NULL",
-        """
-        CREATE TABLE checkpoints (
-            id          INTEGER PRIMARY KEY AUTOINCREMENT,
-            robot_id    INTEGER NOT NULL REFERENCES robots(id) ON DELETE CASCADE,
-            tick        INTEGER NOT NULL,               -- the caller's tick counter when saved
-            seq         INTEGER NOT NULL,               -- robots.last_seq when saved
-            created_at  REAL    NOT NULL,               -- unix seconds
-            brain       BLOB    NOT NULL                -- a Babbler safe file, kind "brain"
-        )
-        """,
-        "CREATE INDEX checkpoints_by_robot ON checkpoints(robot_id, id)",
-    ),
+# 64-bit ids: BIGSERIAL on PostgreSQL, INTEGER PRIMARY KEY AUTOINCREMENT (the rowid) on SQLite.
+_ID = BigInteger().with_variant(Integer, "sqlite")
+
+V1 = MetaData()
+"""The tables of schema version 1 (frozen: later versions change them through migrations)."""
+
+Table(
+    "robots", V1,
+    Column("id", _ID, primary_key=True),
+    Column("name", Text, nullable=False),
+    Column("learner", Text, nullable=False),
+    Column("voice", Text, nullable=False),
+    Column("config", Text, nullable=False),  # JSON object
+    Column("created_at", Float, nullable=False),  # unix seconds
+    Column("ticks", BigInteger, nullable=False, server_default="0"),  # ticks lived, as last reported
+    Column("contexts", BigInteger, nullable=False, server_default="0"),  # contexts known, as last reported
+    Column("last_seq", BigInteger, nullable=False, server_default="0"),  # newest event sequence number
+    Column("token_hash", Text),  # secret: hash of the robot's access token, if any
+    sqlite_autoincrement=True,
+)
+Table(
+    "sessions", V1,
+    Column("id", _ID, primary_key=True),
+    Column("robot_id", BigInteger, ForeignKey("robots.id", ondelete="CASCADE"), nullable=False),
+    Column("teacher", Text, nullable=False),
+    Column("config", Text, nullable=False),  # JSON object
+    Column("started_at", Float, nullable=False),  # unix seconds
+    Column("ended_at", Float),  # unix seconds; NULL while running
+    Index("sessions_by_robot", "robot_id"),
+    sqlite_autoincrement=True,
+)
+Table(
+    "utterances", V1,
+    Column("id", _ID, primary_key=True),
+    Column("session_id", BigInteger, ForeignKey("sessions.id", ondelete="CASCADE"), nullable=False),
+    Column("robot_id", BigInteger, ForeignKey("robots.id", ondelete="CASCADE"), nullable=False),
+    Column("tick", BigInteger, nullable=False),
+    Column("seq", BigInteger, nullable=False),
+    Column("context_id", BigInteger),
+    Column("is_new_context", Integer, CheckConstraint("is_new_context IN (0, 1)"), nullable=False),
+    Column("context", LargeBinary, nullable=False),  # 725 little-endian float32
+    Column("action", LargeBinary),  # 10 little-endian float64 in [0, 1]; NULL = silence
+    Column("hl", Text),  # JSON object of the 10 HL values (physical units)
+    Column("teacher", Text, nullable=False),
+    Column("target", Text),  # vowel the teacher wanted, when known
+    Column("distance", Float),  # distance to the target, when known
+    Column("created_at", Float, nullable=False),  # seconds
+    UniqueConstraint("robot_id", "tick"),
+    UniqueConstraint("robot_id", "seq"),
+    Index("utterances_by_session", "session_id", "tick"),
+    sqlite_autoincrement=True,
+)
+_UNDONE = text("undo_seq IS NOT NULL")
+Table(
+    "rewards", V1,
+    Column("id", _ID, primary_key=True),
+    Column("robot_id", BigInteger, ForeignKey("robots.id", ondelete="CASCADE"), nullable=False),
+    Column("utterance_id", BigInteger, ForeignKey("utterances.id", ondelete="CASCADE")),  # NULL: unknown
+    Column("raw_utterance_id", BigInteger, nullable=False),  # the id the reward named, as received
+    Column("seq", BigInteger, nullable=False),
+    Column("label", Text, CheckConstraint("label IN ('good', 'none', 'bad')"), nullable=False),
+    Column("source", Text, nullable=False),
+    Column("received_at", Float, nullable=False),  # seconds
+    Column("applied", Integer, CheckConstraint("applied IN (0, 1)"), nullable=False),
+    Column("note", Text),  # why not applied: "duplicate", "late", …
+    Column("undone_at", Float),  # seconds; NULL unless undone
+    Column("undo_seq", BigInteger),  # event sequence number of the undo
+    UniqueConstraint("robot_id", "seq"),
+    Index("rewards_by_utterance", "utterance_id", "id"),
+    Index("rewards_by_undo", "robot_id", "undo_seq", unique=True, sqlite_where=_UNDONE, postgresql_where=_UNDONE),
+    sqlite_autoincrement=True,
+)
+Table(
+    "checkpoints", V1,
+    Column("id", _ID, primary_key=True),
+    Column("robot_id", BigInteger, ForeignKey("robots.id", ondelete="CASCADE"), nullable=False),
+    Column("tick", BigInteger, nullable=False),  # the caller's tick counter when saved
+    Column("seq", BigInteger, nullable=False),  # robots.last_seq when saved
+    Column("created_at", Float, nullable=False),  # unix seconds
+    Column("brain", LargeBinary, nullable=False),  # a Babbler safe file, kind "brain"
+    Index("checkpoints_by_robot", "robot_id", "id"),
+    sqlite_autoincrement=True,
 )
 
-MIGRATIONS: tuple[Migration, ...] = (_V1,)
+
+def _create_v1(op: Operations) -> None:
+    V1.create_all(op.get_bind())
+
+
+MIGRATIONS: tuple[Migration, ...] = (Migration(version=1, statements=(_create_v1,)),)
 LATEST_VERSION = MIGRATIONS[-1].version
 
+_VERSIONS = Table(
+    "schema_version", MetaData(),
+    Column("version", Integer, primary_key=True, autoincrement=False),
+    Column("applied_at", Float, nullable=False),
+)
 
-def current_version(connection: sqlite3.Connection) -> int:
+
+def current_version(connection: Connection) -> int:
     """The schema version of the database (0 for a database that has none yet)."""
-    exists = connection.execute(
-        "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'schema_version'"
-    ).fetchone()
-    if exists is None:
+    if not inspect(connection).has_table("schema_version"):
         return 0
-    (version,) = connection.execute("SELECT COALESCE(MAX(version), 0) FROM schema_version").fetchone()
+    version = connection.execute(text("SELECT COALESCE(MAX(version), 0) FROM schema_version")).scalar_one()
     return int(version)
 
 
-def migrate(connection: sqlite3.Connection, migrations: Sequence[Migration] = MIGRATIONS) -> int:
-    """Bring the database up to the last of ``migrations``, in one transaction.
+def migrate(connection: Connection, migrations: Sequence[Migration] = MIGRATIONS) -> int:
+    """Bring the database up to the last of ``migrations``; the caller holds the transaction.
 
     Args:
-        connection: an open connection in autocommit mode (``isolation_level=None``)
-            with no transaction in progress.
+        connection: an open connection inside a write transaction that also keeps other
+            processes from migrating (``BEGIN IMMEDIATE`` on SQLite, an advisory lock on
+            PostgreSQL); the caller commits, or rolls back on any exception.
         migrations: versions 1, 2, … in order (tests pass their own list).
 
     Returns:
@@ -148,41 +191,36 @@ def migrate(connection: sqlite3.Connection, migrations: Sequence[Migration] = MI
 
     Raises:
         SchemaVersionError: the database is newer than the last migration.
-        StoreError: a migration failed (the database is left at its previous version).
+        StoreError: a migration failed (the caller's rollback leaves the database at its version).
     """
-    _check_sequence(migrations)
+    check_sequence(migrations)
     latest = migrations[-1].version
-    connection.execute("BEGIN IMMEDIATE")  # take the write lock first: two processes must not both migrate
-    try:
-        connection.execute(
-            "CREATE TABLE IF NOT EXISTS schema_version (version INTEGER PRIMARY KEY, applied_at REAL NOT NULL)"
+    _VERSIONS.create(connection, checkfirst=True)
+    version = current_version(connection)
+    if version > latest:
+        raise SchemaVersionError(
+            f"the database has schema version {version}, newer than this build of babbler knows "
+            f"({latest}); upgrade babbler to open it"
         )
-        version = current_version(connection)
-        if version > latest:
-            raise SchemaVersionError(
-                f"the database has schema version {version}, newer than this build of babbler knows "
-                f"({latest}); upgrade babbler to open it"
-            )
-        for migration in migrations:
-            if migration.version <= version:
-                continue
-            try:
-                for statement in migration.statements:
-                    connection.execute(statement)
-            except sqlite3.Error as error:
-                raise StoreError(f"schema migration to version {migration.version} failed: {error}") from error
-            connection.execute(
-                "INSERT INTO schema_version (version, applied_at) VALUES (?, ?)", (migration.version, time.time())
-            )
-        connection.execute("COMMIT")
-    except BaseException:
-        if connection.in_transaction:
-            connection.execute("ROLLBACK")
-        raise
+    op = Operations(MigrationContext.configure(connection=connection))
+    for migration in migrations:
+        if migration.version <= version:
+            continue
+        try:
+            for step in migration.statements:
+                if isinstance(step, str):
+                    connection.exec_driver_sql(step)
+                else:
+                    step(op)
+        except SQLAlchemyError as error:
+            reason = getattr(error, "orig", None) or error
+            raise StoreError(f"schema migration to version {migration.version} failed: {reason}") from error
+        connection.execute(_VERSIONS.insert().values(version=migration.version, applied_at=time.time()))
     return latest
 
 
-def _check_sequence(migrations: Sequence[Migration]) -> None:
+def check_sequence(migrations: Sequence[Migration]) -> None:
+    """Raise ValueError unless the versions are 1, 2, … in order."""
     versions = [migration.version for migration in migrations]
     if versions != list(range(1, len(versions) + 1)):
         raise ValueError(f"migration versions must be 1, 2, … in order, got {versions}")

@@ -5,7 +5,7 @@ import pytest
 
 from babbler.brain.brain import Brain, BrainConfig, validate_brain_tree
 from babbler.brain.training import TrainingRequest, open_session, reopen_session
-from babbler.store import Store
+from babbler.store import open_store
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +89,7 @@ def test_malformed_brain_states_are_rejected(mutate):
 
 
 def test_stage2_two_vowels_make_two_contexts_each_approaching_its_own_target(tmp_path):
-    with Store(tmp_path / "db.sqlite3") as store:
+    with open_store(tmp_path / "db.sqlite3") as store:
         session = open_session(TrainingRequest(vowels=("a", "i"), teacher="stage2", seed=3), store)
         answers = {"a": [], "i": []}
         for _ in range(600):
@@ -105,17 +105,17 @@ def test_stage2_two_vowels_make_two_contexts_each_approaching_its_own_target(tmp
 
 def test_resume_after_a_crash_continues_exactly(tmp_path):
     request = TrainingRequest(vowels=("a", "e"), teacher="stage2", seed=5, error=0.25, delay=0.5)
-    with Store(tmp_path / "straight.sqlite3") as store:
+    with open_store(tmp_path / "straight.sqlite3") as store:
         straight = open_session(request, store)
         straight.checkpoint_every = 10
         reference = [straight.step() for _ in range(60)]
-    with Store(tmp_path / "crashed.sqlite3") as store:
+    with open_store(tmp_path / "crashed.sqlite3") as store:
         crashed = open_session(request, store)
         crashed.checkpoint_every = 10
         for _ in range(37):  # the last checkpoint is at tick 30; ticks 30-36 are only in the log
             crashed.step()
         del crashed  # the process "dies": nothing in memory survives
-    with Store(tmp_path / "crashed.sqlite3") as store:
+    with open_store(tmp_path / "crashed.sqlite3") as store:
         resumed = reopen_session(store, robot_id=1)
         assert resumed.brain.tick_count == 37
         for expected in reference[37:]:

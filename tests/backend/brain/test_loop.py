@@ -10,7 +10,7 @@ import pytest
 from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.session import Checkpointed, NewContext, Pacing, TeachingSession
 from babbler.brain.training import TrainingRequest, open_session
-from babbler.store import RewardRow, Store
+from babbler.store import RewardRow, Store, open_store
 from babbler.store.brain_file import encode_brain
 from babbler.teachers.human import HumanTeacher
 from babbler.teachers.microphone import MicrophoneContext
@@ -63,7 +63,7 @@ def _lesson(loop: TeachingSession, vowels: dict[str, np.ndarray], ticks: range, 
 @pytest.mark.parametrize("mode", ["continuous", "turn-taking"])
 def test_a_person_teaches_through_the_port_and_a_crash_resumes_exactly(tmp_path: Path, vowels, mode) -> None:
     pacing = Pacing(mode=mode, tick_seconds=1.0, turn_timeout=3.0)
-    with Store(tmp_path / "straight.sqlite3") as store:
+    with open_store(tmp_path / "straight.sqlite3") as store:
         straight = _human_loop(store, pacing, checkpoint_every=10)
         reference = _lesson(straight, vowels, range(40), fresh_microphone_at=27)
         spoken = [t for t in reference if t.utterance_id is not None]
@@ -71,11 +71,11 @@ def test_a_person_teaches_through_the_port_and_a_crash_resumes_exactly(tmp_path:
         applied = [r for t in reference for r in t.rewards] + [
             r for r in store.events_after(1, 0) if isinstance(r, RewardRow)]
         assert applied and store.integrity_check() == "ok"
-    with Store(tmp_path / "crashed.sqlite3") as store:
+    with open_store(tmp_path / "crashed.sqlite3") as store:
         crashed = _lesson(_human_loop(store, pacing, checkpoint_every=10), vowels, range(27))
         expected = _state_after(tmp_path, pacing, vowels, 27)
         del crashed  # the process "dies": ticks 20-26 and their rewards are only in the log
-    with Store(tmp_path / "crashed.sqlite3") as store:
+    with open_store(tmp_path / "crashed.sqlite3") as store:
         resumed = TeachingSession.resume(store, 1, checkpoint_every=10)
         assert resumed.replayed > 7 and resumed.mismatches == 0
         assert resumed.brain.tick_count == 27 and _state(resumed.brain) == expected
@@ -87,14 +87,14 @@ def test_a_person_teaches_through_the_port_and_a_crash_resumes_exactly(tmp_path:
 
 
 def _state_after(tmp_path: Path, pacing: Pacing, vowels, ticks: int) -> bytes:
-    with Store(tmp_path / f"reference-{ticks}.sqlite3") as store:
+    with open_store(tmp_path / f"reference-{ticks}.sqlite3") as store:
         loop = _human_loop(store, pacing, checkpoint_every=10)
         _lesson(loop, vowels, range(ticks))
         return _state(loop.brain)
 
 
 def test_the_turn_taking_robot_answers_the_click_at_once(tmp_path: Path, vowels) -> None:
-    with Store(tmp_path / "db.sqlite3") as store:
+    with open_store(tmp_path / "db.sqlite3") as store:
         loop = _human_loop(store, Pacing(mode="turn-taking", tick_seconds=1.0, turn_timeout=3.0), 0)
         loop.teacher.listen(vowels["a"], 11025)
         while (tick := loop.step()).utterance_id is None:
@@ -108,7 +108,7 @@ def test_the_turn_taking_robot_answers_the_click_at_once(tmp_path: Path, vowels)
 
 
 def test_the_loop_emits_ticks_rewards_new_contexts_and_checkpoints(tmp_path: Path) -> None:
-    with Store(tmp_path / "db.sqlite3") as store:
+    with open_store(tmp_path / "db.sqlite3") as store:
         loop = open_session(TrainingRequest(vowels=("a",), teacher="stage2", seed=2), store)
         loop.checkpoint_every = 5
         events: list = []
@@ -128,10 +128,10 @@ def test_the_loop_emits_ticks_rewards_new_contexts_and_checkpoints(tmp_path: Pat
 
 def test_a_checkpoint_of_the_older_training_shape_still_resumes_exactly(tmp_path: Path) -> None:
     request = TrainingRequest(vowels=("a", "e"), teacher="stage2", seed=5, error=0.25, delay=0.5)
-    with Store(tmp_path / "straight.sqlite3") as store:
+    with open_store(tmp_path / "straight.sqlite3") as store:
         straight = open_session(request, store)
         reference = [straight.step() for _ in range(45)]
-    with Store(tmp_path / "old.sqlite3") as store:
+    with open_store(tmp_path / "old.sqlite3") as store:
         loop = open_session(request, store)
         loop.checkpoint_every = 0
         for _ in range(31):
@@ -140,7 +140,7 @@ def test_a_checkpoint_of_the_older_training_shape_still_resumes_exactly(tmp_path
         store.save_checkpoint(loop.robot_id, loop.brain.tick_count, _training_shape(loop))
         for _ in range(4):
             loop.step()
-    with Store(tmp_path / "old.sqlite3") as store:
+    with open_store(tmp_path / "old.sqlite3") as store:
         resumed = TeachingSession.resume(store, 1)
         assert resumed.mismatches == 0 and resumed.brain.tick_count == 35
         for want in reference[35:]:
@@ -164,7 +164,7 @@ def _training_shape(loop: TeachingSession) -> dict:
 
 def test_a_checkpoint_of_the_older_live_shape_still_restores_the_brain(tmp_path: Path, vowels) -> None:
     pacing = Pacing(mode="continuous", tick_seconds=0.5)
-    with Store(tmp_path / "db.sqlite3") as store:
+    with open_store(tmp_path / "db.sqlite3") as store:
         loop = _human_loop(store, pacing, checkpoint_every=0)
         _lesson(loop, vowels, range(12))
         store.save_checkpoint(loop.robot_id, loop.brain.tick_count, {"brain": loop.brain.state_dict(), "live": {

@@ -8,7 +8,7 @@ import pytest
 
 from babbler.brain.progress import Progress
 from babbler.brain.training import TrainingRequest, open_session
-from babbler.store import RewardRow, Store
+from babbler.store import RewardRow, open_store
 
 
 def test_the_curve_from_the_log_ends_at_the_total_and_steps_back_by_each_reward() -> None:
@@ -24,7 +24,7 @@ def test_the_curve_from_the_log_ends_at_the_total_and_steps_back_by_each_reward(
 
 
 def test_the_loop_events_book_rewards_and_an_undo_takes_one_back(tmp_path: Path) -> None:
-    with Store(tmp_path / "db.sqlite3") as store:
+    with open_store(tmp_path / "db.sqlite3") as store:
         loop = open_session(TrainingRequest(vowels=("a",), teacher="stage2", seed=4), store)
         progress = Progress(points=20)
         loop.listeners.append(progress.on_event)

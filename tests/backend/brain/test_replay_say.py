@@ -6,14 +6,14 @@ import soundfile
 from babbler.brain.replay import learned_action
 from babbler.brain.training import TrainingRequest, train
 from babbler.cli import main
-from babbler.store import Store
+from babbler.store import open_store
 
 
 def test_say_replays_the_learned_vowel_of_a_context(tmp_path, capsys):
     db = tmp_path / "robots.sqlite3"
     outcome = train(TrainingRequest(vowels=("a", "i"), teacher="stage2", max_ticks=120, db=db, seed=2), progress=False)
     robot = outcome["robot"]
-    with Store(db) as store:
+    with open_store(db) as store:
         learned = learned_action(store, robot, "i")
     assert learned.found_by == "the teacher's record" and learned.voice == "child"
     assert learned.action.shape == (10,) and np.all((learned.action >= 0) & (learned.action <= 1))

@@ -2,7 +2,7 @@
 
 import pytest
 
-from babbler.store import Store
+from babbler.store import open_store
 from report_db import write_robot
 
 
@@ -10,7 +10,7 @@ from report_db import write_robot
 def db_path(tmp_path):
     """A database with one synthetic stage-2 robot (vowels /ɪ/ and /ɑ/); returns (path, robot id)."""
     path = tmp_path / "report.sqlite3"
-    with Store(path, synchronous="NORMAL") as store:
+    with open_store(path, durability="rewards") as store:
         robot = write_robot(store)
     return path, robot
 
@@ -18,7 +18,7 @@ def db_path(tmp_path):
 @pytest.fixture
 def store(db_path):
     path, _ = db_path
-    with Store(path, synchronous="NORMAL") as opened:
+    with open_store(path, durability="rewards") as opened:
         yield opened
 
 

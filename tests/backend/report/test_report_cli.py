@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from babbler.cli import main
-from babbler.store import Store, TickRecord
+from babbler.store import TickRecord, open_store
 
 
 def test_report_writes_the_page(db_path, tmp_path, capsys):
@@ -27,7 +27,7 @@ def test_an_unknown_robot_is_one_line_and_exit_2(db_path, tmp_path, capsys):
 
 def test_a_robot_without_utterances_is_exit_2(tmp_path, capsys):
     path = tmp_path / "quiet.sqlite3"
-    with Store(path, synchronous="NORMAL") as store:
+    with open_store(path, durability="rewards") as store:
         robot = store.create_robot("Quiet", "default", "child", {})
         session = store.start_session(robot, "stage2", {"vowels": ["a"]})
         store.record_tick(TickRecord(session, robot, 0, 0, True, np.zeros(725, np.float32), None, None, "stage2",

@@ -9,7 +9,7 @@ import pytest
 from babbler.body import Body
 from babbler.report import FIGURE_IDS, NothingToReport, build_report, collect_report, render_report, write_report
 from babbler.report import figures
-from babbler.store import NotFoundError, Store, TickRecord
+from babbler.store import NotFoundError, TickRecord, open_store
 
 from report_db import write_robot
 
@@ -36,7 +36,7 @@ def _parse(page):
 @pytest.fixture(scope="module")
 def report_page(tmp_path_factory):
     path = tmp_path_factory.mktemp("page") / "report.sqlite3"
-    with Store(path, synchronous="NORMAL") as store:
+    with open_store(path, durability="rewards") as store:
         robot = write_robot(store)
         return build_report(store, robot)
 
@@ -129,7 +129,7 @@ def test_the_learned_vowels_are_the_final_answers_measured(store, robot):
 
 
 def test_a_human_teachers_robot_gets_reward_balance_curves(tmp_path):
-    with Store(tmp_path / "human.sqlite3", synchronous="NORMAL") as store:
+    with open_store(tmp_path / "human.sqlite3", durability="rewards") as store:
         robot = write_robot(store, human=True, answers=8)
         data = collect_report(store, robot)
         page = render_report(data)

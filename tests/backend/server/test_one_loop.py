@@ -11,7 +11,7 @@ from server_testkit import Page, brain_bytes, live_session, make_settings
 from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.session import Pacing, TeachingSession
 from babbler.server.app import create_app
-from babbler.store import RewardRow, Store, TickRow
+from babbler.store import RewardRow, TickRow, open_store
 from babbler.teachers.robot import build_teacher
 
 
@@ -35,7 +35,7 @@ def test_a_live_synthetic_lesson_is_the_headless_loop_at_the_same_times(tmp_path
     assert record.teacher == "stage2" and {t.session_id for t in ticks} == {record.id} and rewards
 
     # The same brain and teacher, on a virtual clock, stepped at the times the live robot ticked.
-    with Store(tmp_path / "headless.sqlite3") as headless:
+    with open_store(tmp_path / "headless.sqlite3") as headless:
         brain = Brain.create(config)
         twin = headless.create_robot("Ada", learner=config.learner, voice=config.voice, config=config.to_dict())
         session = headless.start_session(twin, teacher="stage2", config=record.config)

@@ -2,17 +2,36 @@
 
 import numpy as np
 import pytest
+from sqlalchemy import create_engine, text
 
-from babbler.store import Store, TickRecord
+from babbler.store import TickRecord, open_store
 
 HL_NAMES = ("f0", "oq", "tl", "ap", "f1", "f2", "f3", "b1", "b2", "b3")
 
 
 @pytest.fixture
-def store(tmp_path):
-    # NORMAL keeps the suite fast; the crash test and the schema tests run the default (FULL).
-    with Store(tmp_path / "data" / "babbler.sqlite3", synchronous="NORMAL") as opened:
+def store(store_url):
+    """An empty store, once on SQLite and once on PostgreSQL (``store_url`` is parametrised)."""
+    # "rewards" keeps the suite fast; the crash test and the schema tests run the default ("full").
+    with open_store(store_url, durability="rewards") as opened:
         yield opened
+
+
+@pytest.fixture
+def sql(store_url):
+    """``sql(query, **params)`` -> the rows (tuples) of ``query`` run on the test's database, committed.
+
+    A connection of the test's own, beside the store's, to look at (or damage) what the store wrote.
+    """
+    engine = create_engine(store_url.replace("postgresql://", "postgresql+psycopg://", 1))
+
+    def run(query, **params):
+        with engine.begin() as connection:
+            result = connection.execute(text(query), params)
+            return [tuple(row) for row in result] if result.returns_rows else []
+
+    yield run
+    engine.dispose()
 
 
 @pytest.fixture

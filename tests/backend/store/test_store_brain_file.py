@@ -3,7 +3,6 @@
 import hashlib
 import io
 import json
-import sqlite3
 import zipfile
 
 import numpy as np
@@ -128,21 +127,23 @@ _BAD_FILES = {
 }
 
 
-def _snapshot(store):
+def _snapshot(store, sql):
+    """Every row of every table, and (SQLite) the bytes of the file and its WAL."""
     def digest(path):
         return hashlib.sha256(path.read_bytes()).hexdigest() if path.exists() else None
 
-    wal = store.path.with_name(store.path.name + "-wal")
-    with sqlite3.connect(store.path) as db:
-        dump = list(db.iterdump())
-    return digest(store.path), digest(wal), dump
+    tables = ("robots", "sessions", "utterances", "rewards", "checkpoints", "schema_version")
+    rows = {table: sql(f"SELECT * FROM {table} ORDER BY 1") for table in tables}
+    if store.path is None:
+        return rows
+    return digest(store.path), digest(store.path.with_name(store.path.name + "-wal")), rows
 
 
 @pytest.mark.parametrize("as_path", [False, True], ids=["bytes", "path"])
-def test_bad_files_are_rejected_and_leave_the_database_untouched(store, robot, make_tick, tmp_path, as_path):
+def test_bad_files_are_rejected_and_leave_the_database_untouched(store, robot, make_tick, tmp_path, as_path, sql):
     store.record_tick(make_tick(0))
     store.save_checkpoint(robot, 1, _brain())
-    before = _snapshot(store)
+    before = _snapshot(store, sql)
     for reason, (data, kwargs) in _BAD_FILES.items():
         source = data
         if as_path:
@@ -152,7 +153,7 @@ def test_bad_files_are_rejected_and_leave_the_database_untouched(store, robot, m
         with pytest.raises(BrainFileError) as raised:
             store.import_brain(source, **kwargs)
         assert str(raised.value), reason
-        assert _snapshot(store) == before, reason
+        assert _snapshot(store, sql) == before, reason
         if as_path:
             assert hashlib.sha256(source.read_bytes()).hexdigest() == file_digest, reason
     assert [r.id for r in store.list_robots()] == [robot]

@@ -1,7 +1,5 @@
 """Checkpoints: retention of the newest three, the latest read back, bad trees refused."""
 
-import sqlite3
-
 import numpy as np
 import pytest
 
@@ -22,13 +20,12 @@ def test_latest_checkpoint_round_trips_the_tree(store, robot):
     np.testing.assert_array_equal(checkpoint.brain_tree["weights"], np.arange(4.0))
 
 
-def test_only_the_newest_checkpoints_are_kept(store, robot):
+def test_only_the_newest_checkpoints_are_kept(store, robot, sql):
     other = store.create_robot("Bob", "default", "man", {})
     store.save_checkpoint(other, 1, _brain(1))
     ids = [store.save_checkpoint(robot, tick, _brain(tick)) for tick in range(1, 7)]
-    with sqlite3.connect(store.path) as db:
-        kept = [row[0] for row in db.execute("SELECT id FROM checkpoints WHERE robot_id = ? ORDER BY id", (robot,))]
-        others = db.execute("SELECT COUNT(*) FROM checkpoints WHERE robot_id = ?", (other,)).fetchone()[0]
+    kept = [row[0] for row in sql("SELECT id FROM checkpoints WHERE robot_id = :r ORDER BY id", r=robot)]
+    [(others,)] = sql("SELECT COUNT(*) FROM checkpoints WHERE robot_id = :r", r=other)
     assert CHECKPOINTS_KEPT == 3
     assert kept == ids[-3:]
     assert others == 1
@@ -56,9 +53,8 @@ def test_checkpoint_for_unknown_robot(store):
         store.save_checkpoint(999, 1, _brain(1))
 
 
-def test_a_corrupt_stored_checkpoint_is_reported(store, robot):
+def test_a_corrupt_stored_checkpoint_is_reported(store, robot, sql):
     store.save_checkpoint(robot, 1, _brain(1))
-    with sqlite3.connect(store.path) as db:
-        db.execute("UPDATE checkpoints SET brain = ?", (serialization.dumps({"a": 1}, kind="ihdr", version=1),))
+    sql("UPDATE checkpoints SET brain = :b", b=serialization.dumps({"a": 1}, kind="ihdr", version=1))
     with pytest.raises(StoreError, match="unreadable"):
         store.latest_checkpoint(robot)

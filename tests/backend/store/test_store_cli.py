@@ -7,7 +7,7 @@ import pytest
 
 import babbler.brain
 from babbler.cli import main
-from babbler.store import Store
+from babbler.store import open_store
 
 
 @pytest.fixture
@@ -22,7 +22,7 @@ def brain_check(monkeypatch):
 def db(tmp_path):
     """A database with two robots; the first has a checkpoint. Returns (path, first id, second id)."""
     path = tmp_path / "babbler.sqlite3"
-    with Store(path) as store:
+    with open_store(path) as store:
         first = store.create_robot("Ada", "default", "child", {"seed": 1})
         second = store.create_robot("Bob", "dudc", "man", {})
         store.update_robot_stats(first, ticks=40, contexts=3)
@@ -44,7 +44,7 @@ def test_robots_list_table_and_json(db, capsys):
 
 
 def test_robots_list_of_an_empty_or_missing_database(tmp_path, capsys):
-    Store(tmp_path / "empty.sqlite3").close()
+    open_store(tmp_path / "empty.sqlite3").close()
     assert main(["robots", "list", "--db", str(tmp_path / "empty.sqlite3")]) == 0
     assert "no robots" in capsys.readouterr().out
     assert main(["robots", "list", "--db", str(tmp_path / "missing.sqlite3")]) == 2
@@ -59,7 +59,7 @@ def test_robots_delete(db, capsys):
     assert main(["robots", "delete", str(second), "--db", str(path)]) == 2
     error = capsys.readouterr().err
     assert error.count("\n") == 1 and f"robot {second} does not exist" in error
-    with Store(path) as store:
+    with open_store(path) as store:
         assert [robot.id for robot in store.list_robots()] == [first]
 
 
@@ -71,7 +71,7 @@ def test_brain_export_then_import(db, tmp_path, capsys, brain_check):
 
     assert main(["brain", "import", str(brain_path), "--name", "Ada II", "--db", str(path)]) == 0
     new_id = int(capsys.readouterr().out.strip())
-    with Store(path) as store:
+    with open_store(path) as store:
         robot = store.get_robot(new_id)
         checkpoint = store.latest_checkpoint(new_id)
     assert (robot.name, robot.learner, robot.ticks, robot.contexts) == ("Ada II", "default", 40, 3)
@@ -91,7 +91,7 @@ def test_brain_import_runs_the_brains_deep_check(db, tmp_path, capsys, monkeypat
     monkeypatch.setattr(babbler.brain, "validate_brain_tree", refuse, raising=False)
     assert main(["brain", "import", str(brain_path), "--db", str(path)]) == 2
     assert "learner 0 is malformed" in capsys.readouterr().err
-    with Store(path) as store:
+    with open_store(path) as store:
         assert len(store.list_robots()) == 2
 
 
@@ -102,7 +102,7 @@ def test_brain_import_into_a_new_database(db, tmp_path, capsys, brain_check):
     fresh = tmp_path / "elsewhere" / "fresh.sqlite3"
     assert main(["brain", "import", str(brain_path), "--db", str(fresh)]) == 0
     capsys.readouterr()
-    with Store(fresh) as store:
+    with open_store(fresh) as store:
         assert [robot.name for robot in store.list_robots()] == ["Ada"]
 
 
@@ -115,7 +115,7 @@ def test_brain_import_rejects_a_bad_file_in_one_line(db, tmp_path, capsys):
     assert error.startswith("babbler brain: error: ") and "not a valid brain file" in error and error.count("\n") == 1
     assert main(["brain", "import", str(tmp_path / "nowhere.babbler"), "--db", str(path)]) == 2
     assert "cannot read" in capsys.readouterr().err
-    with Store(path) as store:
+    with open_store(path) as store:
         assert len(store.list_robots()) == 2
 
 

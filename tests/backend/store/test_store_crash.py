@@ -7,16 +7,16 @@ import sys
 
 import numpy as np
 
-from babbler.store import RewardRow, Store, TickRow
+from babbler.store import RewardRow, TickRow, open_store
 
 # The child logs ticks (and a reward for each) with the default durability, printing a line
 # after each commit; on a database that already has a robot it resumes after the last tick.
 _CHILD = r"""
 import sys
 import numpy as np
-from babbler.store import Store, TickRecord
+from babbler.store import TickRecord, open_store
 
-store = Store(sys.argv[1])
+store = open_store(sys.argv[1])
 robots = store.list_robots()
 robot = robots[0].id if robots else store.create_robot("Ada", "default", "child", {})
 session = store.start_session(robot, "st1", {})
@@ -70,7 +70,7 @@ def test_kill_9_loses_at_most_the_tick_in_flight(tmp_path):
             elif kind == "reward":
                 reported_rewards.add(int(values[1]))
 
-        with Store(db_path) as store:
+        with open_store(db_path) as store:
             assert store.integrity_check() == "ok"
             (robot,) = store.list_robots()
             logged = {row.tick: row for row in store.ticks_after(robot.id, -1)}

@@ -1,7 +1,5 @@
 """Robots and sessions: create, read, list, update, delete with cascade."""
 
-import sqlite3
-
 import pytest
 
 from babbler.store import NotFoundError
@@ -75,7 +73,7 @@ def test_sessions_start_end_and_list(store, robot):
         store.end_session(999)
 
 
-def test_delete_robot_cascades_to_everything_it_owns(store, robot, session, make_tick):
+def test_delete_robot_cascades_to_everything_it_owns(store, robot, session, make_tick, sql):
     other = store.create_robot("Bob", "default", "man", {})
     other_session = store.start_session(other, "st1", {})
     utterance = store.record_tick(make_tick(0))
@@ -87,8 +85,7 @@ def test_delete_robot_cascades_to_everything_it_owns(store, robot, session, make
     store.delete_robot(robot)
 
     assert [r.id for r in store.list_robots()] == [other]
-    with sqlite3.connect(store.path) as db:
-        for table in ("sessions", "utterances", "rewards", "checkpoints"):
-            assert db.execute(f"SELECT COUNT(*) FROM {table} WHERE robot_id = ?", (robot,)).fetchone()[0] == 0
+    for table in ("sessions", "utterances", "rewards", "checkpoints"):
+        assert sql(f"SELECT COUNT(*) FROM {table} WHERE robot_id = :r", r=robot) == [(0,)]
     assert [row["id"] for row in store.utterance_history(other)] == [kept]
     assert store.integrity_check() == "ok"

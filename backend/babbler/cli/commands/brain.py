@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from babbler.cli.commands.robots import add_db_argument, open_store
+from babbler.cli.commands.robots import add_db_argument, open_database
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -29,7 +29,7 @@ def run_export(args: argparse.Namespace) -> int:
     from babbler.cli import UsageError
     from babbler.store import NotFoundError
 
-    with open_store(args.db) as store:
+    with open_database(args.db) as store:
         try:
             store.export_brain(args.robot, args.output)
         except NotFoundError as error:
@@ -49,7 +49,7 @@ def run_import(args: argparse.Namespace) -> int:
     except ImportError:
         validate_brain_tree = None
 
-    with open_store(args.db, create=True) as store:
+    with open_database(args.db, create=True) as store:
         try:
             robot_id = store.import_brain(args.file, name=args.name, validate=validate_brain_tree)
         except ValueError as error:  # a BrainFileError, or a bad --name

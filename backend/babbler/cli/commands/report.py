@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from babbler.cli.commands.robots import add_db_argument, open_store
+from babbler.cli.commands.robots import add_db_argument, open_database
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.output.is_dir():
         raise UsageError(f"{args.output} is a directory; give a file name such as report.html")
-    with open_store(args.db) as store:
+    with open_database(args.db) as store:
         try:
             path = write_report(store, args.robot, args.output)
         except (NotFoundError, NothingToReport) as error:

@@ -34,21 +34,21 @@ def add_db_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--db", type=Path, default=DEFAULT_DB, help="SQLite database (default data/babbler.sqlite3)")
 
 
-def open_store(path: Path, *, create: bool = False) -> Store:
+def open_database(path: Path, *, create: bool = False) -> Store:
     """Open the database at ``path``; a missing file (unless ``create``) or an unusable one is a UsageError."""
     from babbler.cli import UsageError
-    from babbler.store import Store, StoreError
+    from babbler.store import StoreError, open_store
 
     if not create and not path.exists():
         raise UsageError(f"no database at {path}")
     try:
-        return Store(path)
+        return open_store(path)
     except StoreError as error:
         raise UsageError(str(error)) from None
 
 
 def run_list(args: argparse.Namespace) -> int:
-    with open_store(args.db) as store:
+    with open_database(args.db) as store:
         robots = store.list_robots()
     if args.json:
         print(json.dumps([dataclasses.asdict(robot) for robot in robots], indent=2))
@@ -71,7 +71,7 @@ def run_delete(args: argparse.Namespace) -> int:
     from babbler.cli import UsageError
     from babbler.store import NotFoundError
 
-    with open_store(args.db) as store:
+    with open_database(args.db) as store:
         try:
             name = store.get_robot(args.robot).name
             store.delete_robot(args.robot)

@@ -74,13 +74,13 @@ def _learned_setting(args: argparse.Namespace) -> tuple[HLParams, str]:
     from babbler.brain.replay import learned_action
     from babbler.mouth import from_unit
     from babbler.paths import DEFAULT_DB
-    from babbler.store import Store, StoreError
+    from babbler.store import StoreError, open_store
 
     db = args.db or DEFAULT_DB
     if not db.is_file():
         raise UsageError(f"no database at {db}")
     try:
-        with Store(db) as store:
+        with open_store(db) as store:
             learned = learned_action(store, args.robot, args.context)
     except (LookupError, ValueError, StoreError) as error:
         raise UsageError(str(error)) from None

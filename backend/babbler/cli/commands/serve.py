@@ -20,7 +20,6 @@ import secrets
 import socket
 import sys
 from dataclasses import replace
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -32,7 +31,9 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--host", default=None, help="interface to bind (default 127.0.0.1; any other address "
                         "makes tokens mandatory)")
     parser.add_argument("--port", type=int, default=None, help="TCP port (default 8000)")
-    parser.add_argument("--db", type=Path, default=None, help="SQLite database file (default data/babbler.sqlite3)")
+    parser.add_argument("--db", default=None, help="SQLite database file (default data/babbler.sqlite3), or a "
+                        "postgresql://user:password@host/database URL shared by several instances "
+                        "(docs/deployment.md)")
     parser.set_defaults(func=run)
 
 
@@ -90,15 +91,16 @@ def access_lines(settings: Settings, host_token: str, token_from_env: bool) -> l
 
 def run(args: argparse.Namespace) -> int:
     import uvicorn
+    from sqlalchemy.engine import make_url
 
     from babbler.server.app import create_app
     from babbler.server.settings import Settings
 
-    settings = Settings.from_env(host=args.host, port=args.port, db_path=args.db)
+    database = {"database_url": args.db} if args.db and "://" in args.db else {"db_path": args.db}
+    settings = Settings.from_env(host=args.host, port=args.port, **database)
     token_from_env = settings.host_token is not None
     if settings.host_token is None:
         settings = replace(settings, host_token=secrets.token_urlsafe(32))
-    settings.db_path.parent.mkdir(parents=True, exist_ok=True)
     limit_malloc_arenas(settings.malloc_arenas)
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("%(levelname)s:     %(name)s: %(message)s"))
@@ -106,7 +108,8 @@ def run(args: argparse.Namespace) -> int:
     babbler_log.addHandler(handler)
     babbler_log.setLevel(logging.INFO)
     babbler_log.propagate = False
-    print(f"Babbler on http://{settings.host}:{settings.port}  (database {settings.db_path})", flush=True)
+    shown = settings.db_path if settings.database_url is None else make_url(settings.database_url).render_as_string()
+    print(f"Babbler on http://{settings.host}:{settings.port}  (database {shown})", flush=True)
     for line in access_lines(settings, settings.host_token or "", token_from_env):
         print(line, flush=True)
     # No per-message deflate: the frames are mostly PCM audio, which deflate barely shrinks at a real CPU cost

@@ -11,20 +11,23 @@ from typing import Any
 
 import numpy as np
 
-from babbler.server.durability import WalSync
 from babbler.server.live.replay import restore_brain
 from babbler.server.live.session import LiveSession, Peer
 from babbler.server.metrics import Metrics
 from babbler.server.settings import Settings
 from babbler.store import Store
 
-__all__ = ["LiveHub", "RobotFull"]
+__all__ = ["LiveHub", "RobotElsewhere", "RobotFull"]
 
 log = logging.getLogger(__name__)
 
 
 class RobotFull(Exception):
     """The robot already has :attr:`Settings.max_connections_per_robot` pages."""
+
+
+class RobotElsewhere(Exception):
+    """Another instance on the same database serves the robot live (see :meth:`Store.claim_robot`)."""
 
 
 class LiveHub:
@@ -39,12 +42,10 @@ class LiveHub:
     and host pages alike), which the sockets check against :attr:`Settings.max_connections`.
     """
 
-    def __init__(self, store: Store, settings: Settings, metrics: Metrics | None = None,
-                 wal: WalSync | None = None) -> None:
+    def __init__(self, store: Store, settings: Settings, metrics: Metrics | None = None) -> None:
         self.store = store
         self.settings = settings
         self.metrics = metrics or Metrics()
-        self.wal = wal or WalSync(store.path, enabled=False)
         self.compute = asyncio.Semaphore(settings.compute_slots or max(1, os.cpu_count() or 1))
         self.sessions: dict[int, LiveSession] = {}
         self.connections = 0
@@ -67,6 +68,7 @@ class LiveHub:
         try:
             await session.close(**options)  # type: ignore[arg-type]
         finally:
+            await asyncio.to_thread(self.store.release_robot, robot_id)
             self.closing.pop(robot_id, None)
             self.offline_rows.pop(robot_id, None)
 
@@ -95,10 +97,15 @@ class LiveHub:
             session = self.sessions.get(robot_id)
             if session is None:
                 spread = bool(self.sessions) or self._opening > 0  # others live, or opening with this one
+                if not await asyncio.to_thread(self.store.claim_robot, robot_id):
+                    raise RobotElsewhere(f"robot {robot_id} is live on another instance of this school's server")
                 self._opening += 1
                 try:
-                    session = await LiveSession.open(self.store, robot_id, self.settings, self.metrics, self.wal,
+                    session = await LiveSession.open(self.store, robot_id, self.settings, self.metrics,
                                                      self.compute, spread=spread)
+                except BaseException:
+                    await asyncio.to_thread(self.store.release_robot, robot_id)
+                    raise
                 finally:
                     self._opening -= 1
                 self.sessions[robot_id] = session

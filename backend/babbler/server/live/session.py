@@ -52,7 +52,7 @@ ignores undo events. Each page can undo the rewards it gave, newest first (its n
 
 Durability: the loop commits every tick and reward before anything is sent about it, and a
 reward (or an undo) is acknowledged only once its commit is on the disk
-(:mod:`babbler.server.durability`); a checkpoint is written every ``checkpoint_every`` ticks
+(:meth:`Store.make_durable <babbler.store.Store.make_durable>`); a checkpoint is written every ``checkpoint_every`` ticks
 (see "Phase"), on pause, when the session closes and at shutdown.
 
 Detached. When its last page drops, the hub keeps the session open for
@@ -82,8 +82,6 @@ from babbler.brain.brain import RewardOutcome, TickResult
 from babbler.brain.clock import RealClock
 from babbler.brain.progress import Progress
 from babbler.brain.session import Pacing, TeachingSession
-from babbler.server.durability import WalSync
-from babbler.server.ledger import reward_tally
 from babbler.server.live.replay import restore_brain
 from babbler.server.live.views import ActionPCA, log_spectrum, teacher_target, utterance_formants
 from babbler.server.metrics import Metrics
@@ -146,14 +144,12 @@ class LiveSession:
     """The live robot ``robot``; build with :meth:`open` (it resumes the robot's loop from ``store``)."""
 
     def __init__(self, robot: Robot, store: Store, settings: Settings, loop: TeachingSession,
-                 metrics: Metrics | None = None, wal: WalSync | None = None,
-                 compute: asyncio.Semaphore | None = None) -> None:
+                 metrics: Metrics | None = None, compute: asyncio.Semaphore | None = None) -> None:
         self.robot = robot
         self.compute = compute or asyncio.Semaphore(1_000_000)  # shared by the hub's robots
         self.store = store
         self.settings = settings
         self.metrics = metrics
-        self.wal = wal
         self.paused = False
         self.closed = False
         self.detached = False
@@ -208,7 +204,7 @@ class LiveSession:
     # -------------------------------------------------------------- lifecycle
     @classmethod
     async def open(cls, store: Store, robot_id: int, settings: Settings, metrics: Metrics | None = None,
-                   wal: WalSync | None = None, compute: asyncio.Semaphore | None = None,
+                   compute: asyncio.Semaphore | None = None,
                    spread: bool = False) -> "LiveSession":
         """Resume robot ``robot_id`` from the store and start ticking (raises NotFoundError).
 
@@ -217,7 +213,7 @@ class LiveSession:
         """
         robot = await asyncio.to_thread(store.get_robot, robot_id)
         loop = await asyncio.to_thread(restore_brain, store, robot_id, settings.voice_rms, _pacing(settings))
-        session = cls(robot, store, settings, loop, metrics, wal, compute)
+        session = cls(robot, store, settings, loop, metrics, compute)
         await asyncio.to_thread(session._prepare, loop.replayed > 0)
         session.loop.wake()
         if spread:
@@ -234,7 +230,7 @@ class LiveSession:
             if row["action"] is not None:
                 self.pca.add(np.asarray(row["action"]))
         self.pca.refresh()
-        tally = reward_tally(self.store, self.robot.id)
+        tally = self.store.reward_tally(self.robot.id)
         self.progress = Progress.from_log(history, {"good": tally.good, "none": tally.none, "bad": tally.bad},
                                           self.settings.host_curve_points)
         loop = self.loop
@@ -513,13 +509,8 @@ class LiveSession:
         """The page's reward through the human teacher, delivered and on the disk (worker thread)."""
         self.human.give(utterance_id, label, arrival=self.clock.now())
         outcomes = self.loop.deliver()
-        self._durable()
+        self.store.make_durable()
         return next(o for o in reversed(outcomes) if o.utterance_id == utterance_id)
-
-    def _durable(self) -> None:
-        """Wait until what was committed is on the disk (before an acknowledgement; a worker thread)."""
-        if self.wal is not None:
-            self.wal.sync()
 
     async def undo(self, peer: Peer, request_id: int | None) -> None:
         """Undo the newest applied reward ``peer`` gave that is not undone yet (see the module notes)."""
@@ -530,7 +521,7 @@ class LiveSession:
                     await asyncio.to_thread(self.store.undo_reward, reward_id, self.clock.now())
                 except (ValueError, NotFoundError):
                     continue  # already undone (or gone): try the one before
-                await asyncio.to_thread(self._durable)
+                await asyncio.to_thread(self.store.make_durable)
                 self.progress.undone(utterance_id, label)
                 peer.send_text(UndoAck(
                     utterance_id=utterance_id, undone=True, learner_affected=True, request_id=request_id,

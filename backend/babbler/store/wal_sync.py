@@ -1,16 +1,17 @@
 """When a commit reaches the disk: every acknowledged reward is durable, at one disk sync for many.
 
-The store runs SQLite in WAL mode: a commit appends the transaction's pages to the
+(SQLite only; PostgreSQL's equivalent is in :mod:`babbler.store.backends`.) The store runs SQLite in WAL mode: a commit appends the transaction's pages to the
 ``<database>-wal`` file, and a transaction is *durable* (survives a power loss or an OS
 crash, not only a killed server) once that file has been synced to the disk after it.
 Because the WAL only grows between checkpoints, one sync makes every transaction committed
 before it durable.
 
-:attr:`Settings.durability <babbler.server.settings.Settings.durability>` chooses how:
+:func:`~babbler.store.open_store`'s ``durability`` (the server's :attr:`Settings.durability
+<babbler.server.settings.Settings.durability>`) chooses how:
 
 - ``"rewards"`` (the default): the database is opened with ``synchronous=NORMAL``, so a tick's
   commit does not wait for the disk, and before a reward (or an undo) is acknowledged
-  :meth:`WalSync.sync` syncs the WAL. A killed server loses nothing committed either way
+  :meth:`Store.make_durable <babbler.store.Store.make_durable>` syncs the WAL (:meth:`WalSync.sync`). A killed server loses nothing committed either way
   (committed pages are in the WAL, which the next open replays); a power loss can lose only
   the newest ticks that no acknowledged reward followed. Thirty robots no longer queue behind
   sixty disk syncs a second: concurrent rewards share one sync (:class:`WalSync` starts a new
@@ -26,9 +27,7 @@ import os
 import threading
 from pathlib import Path
 
-__all__ = ["DURABILITY_MODES", "WalSync"]
-
-DURABILITY_MODES = ("rewards", "full")
+__all__ = ["WalSync"]
 
 
 class WalSync:
