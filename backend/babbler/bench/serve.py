@@ -48,7 +48,8 @@ The JSON it prints (the first ``--warmup`` seconds are left out of the timings):
   when the run started (other work on the machine slows every tick).
 
 Several instances (``--instances N``): N servers on one database (``--db postgresql://…``, or
-a throwaway PostgreSQL server the bench starts and stops, durable: ``fsync`` on). The robots
+a throwaway PostgreSQL server the bench starts and stops, durable: ``fsync`` on; ``--db
+postgresql`` asks for one with a single instance too). The robots
 are created on the first; robot *i*'s page connects to instance *i* mod N (a robot is served
 by one instance at a time: docs/deployment.md). The tick and state figures are then the
 worst instance's p99 and the median of the instances' p50 (``instances`` lists each one),
@@ -107,8 +108,8 @@ def register(benchmarks: argparse._SubParsersAction) -> None:
                              "min(60, seconds / 4))")
     parser.add_argument("--learner", default="default")
     parser.add_argument("--instances", type=int, default=1, help="servers sharing one database (default 1)")
-    parser.add_argument("--db", default=None, help="database URL (default: a new SQLite file for one instance, "
-                        "a throwaway PostgreSQL server for several)")
+    parser.add_argument("--db", default=None, help="database URL, or 'postgresql' for a throwaway PostgreSQL server "
+                        "(default: a new SQLite file for one instance, a throwaway PostgreSQL server for several)")
     parser.add_argument("--profile", type=Path, default=None, help="write each instance's CPU profile here")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run)
@@ -419,7 +420,7 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
     chunks = {vowel: _vowel_chunks(vowel, seed=i) for i, vowel in enumerate(VOWELS)}
     with tempfile.TemporaryDirectory(prefix="babbler-bench-serve-") as folder, ExitStack() as cleanup:
         postgres = None
-        if db is None and instances > 1:
+        if (db is None and instances > 1) or db == "postgresql":
             from babbler.store.scratch_postgres import PostgresServer
 
             postgres = PostgresServer(durable=True).start()

@@ -39,6 +39,7 @@ from babbler.store.wal_sync import WalSync
 DURABILITY_MODES = ("full", "rewards")
 BUSY_TIMEOUT_MS = 5000
 POOL_SIZE = 8
+POOL_RECYCLE_S = 600  # a pooled PostgreSQL connection is replaced after this many seconds (no ping per checkout)
 MIGRATION_LOCK = 0x6261_6262  # advisory lock key of a PostgreSQL migration ("babb")
 ROBOT_LOCK_SPACE = 0x726F  # first key of a robot's advisory lock (the second is its id)
 
@@ -49,6 +50,7 @@ class Backend:
     engine: Engine
     where: str  # the database as people name it: a path, or a URL without its password
     mark = "?"  # the driver's parameter placeholder
+    one_statement_writes = False  # a tick or reward as one statement (database.py) when round trips cost
 
     def connection(self) -> AbstractContextManager[Connection]:
         """A connection for one call (held by this thread until the ``with`` ends)."""
@@ -166,6 +168,7 @@ class PostgresBackend(Backend):
     """
 
     mark = "%s"
+    one_statement_writes = True
 
     def __init__(self, url: str, durability: str, pool_size: int = POOL_SIZE) -> None:
         parsed = make_url(url).set(drivername="postgresql+psycopg")
@@ -174,7 +177,7 @@ class PostgresBackend(Backend):
         self.durable_commits = durability == "rewards"
         self.engine = create_engine(
             parsed, isolation_level="AUTOCOMMIT", pool_size=pool_size, max_overflow=pool_size,
-            pool_pre_ping=True, connect_args={"options": options} if options else {},
+            pool_recycle=POOL_RECYCLE_S, connect_args={"options": options} if options else {},
         )
         self._claims_lock = threading.Lock()
         self._claims: Connection | None = None
@@ -227,8 +230,11 @@ class PostgresBackend(Backend):
     def close(self) -> None:
         with self._claims_lock:
             if self._claims is not None:
-                self._claims.close()  # the server drops this connection's advisory locks
-                self._claims = None
+                try:
+                    self._claims.exec_driver_sql("SELECT pg_advisory_unlock_all()")  # at once, not when the
+                finally:  # server notices the closed connection (which drops them too, after a crash)
+                    self._claims.invalidate()
+                    self._claims = None
             self._claimed.clear()
         self.engine.dispose()
 

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 from sqlalchemy import Connection, CursorResult, RowMapping
-from sqlalchemy.exc import DBAPIError, SQLAlchemyError
+from sqlalchemy.exc import DBAPIError, IntegrityError, SQLAlchemyError
 
 from babbler import serialization
 from babbler.store import brain_file
@@ -68,6 +68,26 @@ from babbler.store.records import (
 from babbler.store.schema import MIGRATIONS, Migration, migrate
 
 CHECKPOINTS_KEPT = 3
+
+# A tick and a reward as one statement, where a round trip costs more than a statement (PostgreSQL:
+# five round trips were most of a tick's database time). The event takes the robot's next sequence
+# number only if the session is the robot's and running (a tick) or the utterance is known (a reward);
+# otherwise the number is NULL, the NOT NULL constraint refuses the row and the whole statement, and
+# the step-by-step transaction runs to raise the precise error (as it does for a tick already logged).
+_TICK_AT_ONCE = (
+    "WITH n AS (UPDATE robots SET last_seq = last_seq + 1 WHERE id = ? AND EXISTS (SELECT 1 FROM sessions"
+    " WHERE id = ? AND robot_id = ? AND ended_at IS NULL) RETURNING last_seq)"
+    " INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, context, action, hl, teacher,"
+    " target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, (SELECT last_seq FROM n))"
+    " RETURNING id"
+)
+_REWARD_AT_ONCE = {
+    named: "WITH n AS (UPDATE robots SET last_seq = last_seq + 1 WHERE id = (SELECT robot_id FROM utterances"
+    f" WHERE id = ?){' AND id = ?' if named else ''} RETURNING id, last_seq)"
+    " INSERT INTO rewards (robot_id, utterance_id, raw_utterance_id, seq, label, source, received_at, applied, note)"
+    " VALUES ((SELECT id FROM n), (SELECT ? FROM n), ?, (SELECT last_seq FROM n), ?, ?, ?, ?, ?) RETURNING id"
+    for named in (False, True)
+}
 _PAGE = 256  # rows fetched per query while iterating, so no connection is held across a yield
 
 
@@ -235,6 +255,10 @@ class SqlStore:
             None if record.distance is None else float(record.distance),
             float(record.created_at),
         )
+        if self._backend.one_statement_writes:
+            fast = self._write_at_once(_TICK_AT_ONCE, (record.robot_id, record.session_id, record.robot_id, *values))
+            if fast is not None:
+                return fast
         with self._transaction() as db:
             session = _require_session(db, record.session_id)
             if session["robot_id"] != record.robot_id:
@@ -356,6 +380,15 @@ class SqlStore:
             raise TypeError(f"applied must be a bool, got {type(applied).__name__}")
         if note is not None:
             check_text(note, "note")
+        if self._backend.one_statement_writes:
+            named = () if robot_id is None else (robot_id,)
+            fast = self._write_at_once(
+                _REWARD_AT_ONCE[robot_id is not None],
+                (int(utterance_id), *named, int(utterance_id), int(utterance_id), label, source, float(received_at),
+                 int(bool(applied)), note),
+            )
+            if fast is not None:
+                return fast
         with self._transaction() as db:
             row = db.row("SELECT robot_id FROM utterances WHERE id = ?", (int(utterance_id),))
             if row is not None and robot_id in (None, row["robot_id"]):
@@ -584,6 +617,16 @@ class SqlStore:
             except BaseException:
                 _rollback(connection)
                 raise
+
+    def _write_at_once(self, statement: str, params: tuple[Any, ...]) -> int | None:
+        """The id a one-statement write inserted (autocommit: the statement is its own transaction),
+        or None when it inserted nothing; the caller's transaction then finds out why and says so."""
+        try:
+            with self._backend.connection() as connection:
+                row = _Db(connection, self._backend.mark).row(statement, params)
+        except IntegrityError:
+            return None
+        return None if row is None else int(row["id"])
 
     def _read(self, query: str, params: tuple[Any, ...] = ()) -> list[RowMapping]:
         with self._backend.connection() as connection:
