@@ -13,18 +13,33 @@ summary the Praat check uses).
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import solve_toeplitz
 
 
-def _lpc(frame: np.ndarray, order: int) -> np.ndarray:
-    """(order + 1,) predictor polynomial [1, a1, …] of one windowed frame (autocorrelation method)."""
-    spectrum = np.fft.rfft(frame, 2 * len(frame))
-    autocorrelation = np.fft.irfft(np.abs(spectrum) ** 2)[: order + 1]
-    if autocorrelation[0] <= 1e-12:
-        return np.r_[1.0, np.zeros(order)]
-    autocorrelation[0] *= 1.0 + 1e-9  # white-noise correction keeps the Toeplitz system well posed
-    coefficients = solve_toeplitz(autocorrelation[:-1], -autocorrelation[1:])
-    return np.r_[1.0, coefficients]
+def _lpc(frames: np.ndarray, order: int) -> np.ndarray:
+    """(n, order + 1) predictor polynomials [1, a1, …] of (n, length) windowed frames (autocorrelation method).
+
+    The n Toeplitz systems are solved in one batched call; a silent frame gets [1, 0, …, 0].
+    """
+    length = frames.shape[1]
+    spectrum = np.fft.rfft(frames, 2 * length, axis=1)
+    autocorrelation = np.fft.irfft(np.abs(spectrum) ** 2, axis=1)[:, : order + 1]
+    silent = autocorrelation[:, 0] <= 1e-12
+    autocorrelation[:, 0] *= 1.0 + 1e-9  # white-noise correction keeps the Toeplitz systems well posed
+    lags = np.abs(np.arange(order)[:, None] - np.arange(order)[None, :])
+    systems = autocorrelation[:, lags]  # (n, order, order) Toeplitz matrices
+    systems[silent] = np.eye(order)
+    coefficients = np.linalg.solve(systems, -autocorrelation[:, 1:, None])[:, :, 0]
+    coefficients[silent] = 0.0
+    return np.concatenate([np.ones((len(frames), 1)), coefficients], axis=1)
+
+
+def _roots(polynomials: np.ndarray) -> np.ndarray:
+    """(n, order) complex roots of (n, order + 1) monic polynomials: eigenvalues of their companion matrices."""
+    count, size = polynomials.shape
+    companion = np.zeros((count, size - 1, size - 1))
+    companion[:, 0, :] = -polynomials[:, 1:]
+    companion[:, np.arange(1, size - 1), np.arange(size - 2)] = 1.0
+    return np.linalg.eigvals(companion)
 
 
 def measure_formants(audio: np.ndarray, sample_rate: int, count: int = 3) -> list[float | None]:
@@ -47,12 +62,13 @@ def measure_formants(audio: np.ndarray, sample_rate: int, count: int = 3) -> lis
     window = np.hanning(frame_length)
     order = 2 + sample_rate // 1000
     tracks: list[list[float]] = [[] for _ in range(count)]
-    starts = range(0, max(len(emphasised) - frame_length, 0) + 1, hop)
-    for start in starts:
-        frame = emphasised[start : start + frame_length]
-        if len(frame) < frame_length or np.max(np.abs(frame)) < 1e-6:
-            continue
-        roots = np.roots(_lpc(frame * window, order))
+    starts = np.arange(0, max(len(emphasised) - frame_length, 0) + 1, hop)
+    frames = np.zeros((0, frame_length))
+    if len(emphasised) >= frame_length:
+        frames = emphasised[starts[:, None] + np.arange(frame_length)[None, :]]
+        frames = frames[np.max(np.abs(frames), axis=1) >= 1e-6]
+    all_roots = _roots(_lpc(frames * window, order)) if len(frames) else np.zeros((0, order), dtype=complex)
+    for roots in all_roots:
         roots = roots[np.imag(roots) > 0]
         frequencies = np.angle(roots) * sample_rate / (2 * np.pi)
         bandwidths = -np.log(np.abs(roots)) * sample_rate / np.pi
