@@ -7,8 +7,10 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from babbler import learners
+from babbler.mouth.voices import VOICE_NAMES
+from babbler.server.protocol import TeacherMode
 
-Voice = Literal["man", "woman", "child"]
+Voice = Literal[VOICE_NAMES]  # type: ignore[valid-type]  # the mouth's voices, one list
 
 
 class RobotCreate(BaseModel):
@@ -169,7 +171,7 @@ class HostRobot(BaseModel):
     live: bool = Field(description="whether a page is connected to it now")
     pages: int = Field(description="pages connected to it now")
     paused: bool | None = Field(description="whether its live session is paused (None when not live)")
-    teacher: Literal["human", "stage2", "listening"] | None = Field(
+    teacher: TeacherMode | None = Field(
         description="who teaches its live session (None when not live)")
     ticks: int = Field(description="ticks lived (live: now; else as of its last checkpoint)")
     contexts: int = Field(description="contexts learned (live: now; else as of its last checkpoint)")
@@ -211,3 +213,22 @@ class ServerMetrics(BaseModel):
     rss_mb: float | None = Field(description="resident memory of the server process (MiB)")
     robots_live: int
     connections: int
+
+
+class VowelPublic(BaseModel):
+    """One vowel a teacher can ask for (``shared/vowels.json``)."""
+
+    key: str = Field(description="its key in messages and targets, e.g. \"ae\"")
+    ipa: str = Field(description="its IPA symbol")
+    keyword: str = Field(description="the English word Joshi (2003) uses for it")
+    core: bool = Field(description="one of the thesis' five vowels")
+
+
+class Catalog(BaseModel):
+    """Every name a page offers, from the registry that owns it (``GET /api/catalog``)."""
+
+    learners: list[str] = Field(description="learners a robot can be created with (babbler.learners), default first")
+    teachers: list[TeacherMode] = Field(description="who can teach a live robot (the protocol's teacher modes)")
+    voices: list[Voice] = Field(description="the robot's voices (babbler.mouth.voices)")
+    vowels: list[VowelPublic] = Field(description="the vowels, in the shared order")
+    limits: LimitsPublic

@@ -55,7 +55,7 @@ from __future__ import annotations
 import json
 import struct
 import sys
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
@@ -68,6 +68,11 @@ MAX_SAMPLE_RATE = 384_000
 
 Label = Literal["good", "none", "bad"]
 Vowel = Literal["a", "e", "i", "ae", "u", "iy", "uw"]
+
+
+TeacherMode = Literal["human", "stage2", "listening"]
+"""Who may teach a live robot: the page (``human``) or a synthetic teacher. The one list of them."""
+TEACHER_MODES: tuple[str, ...] = get_args(TeacherMode)
 
 
 class _Message(BaseModel):
@@ -113,7 +118,7 @@ class TeacherMessage(_Message):
     synthetic teacher (``stage2`` or ``listening``) running the classroom demo."""
 
     type: Literal["teacher"] = "teacher"
-    mode: Literal["human", "stage2", "listening"]
+    mode: TeacherMode
     vowels: list[Vowel] = Field(default_factory=lambda: ["a", "e", "i", "ae", "u"], min_length=1, max_length=7)
     error_rate: float = Field(0.0, ge=0.0, le=1.0)
     abstain_rate: float = Field(0.0, ge=0.0, le=1.0)
@@ -147,7 +152,7 @@ class Welcome(_Message):
     sample_rate: int = 11025
     tick_seconds: float
     pacing: Literal["continuous", "turn-taking"]
-    teacher: Literal["human", "stage2", "listening"]
+    teacher: TeacherMode
     paused: bool
     max_message_bytes: int
 
@@ -230,7 +235,7 @@ class StatusMessage(_Message):
 
     type: Literal["status"] = "status"
     paused: bool
-    teacher: Literal["human", "stage2", "listening"]
+    teacher: TeacherMode
     pacing: Literal["continuous", "turn-taking"]
     tick_seconds: float
     message: str = ""

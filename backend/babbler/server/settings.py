@@ -10,9 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from babbler.paths import DEFAULT_DB, FRONTEND_DIST
+from babbler.server.protocol import TEACHER_MODES
 
 PACINGS = ("continuous", "turn-taking")
-TEACHER_MODES = ("human", "stage2", "listening")
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,11 @@
  *   GET  /api/robots/{id}/gallery        what each context has learned
  *   GET  /api/robots/{id}/contexts/{cid}/audio.wav
  *   GET  /api/vowels, /api/vowels/pb     vowel targets (shared/vowels.json), Peterson & Barney tokens
+ *   GET  /api/catalog                    the names the page offers: learners, teachers, voices, vowels, limits
+ *
+ * The fields each parser reads are listed in `RESPONSE_FIELDS` by the OpenAPI schema that defines
+ * them; openapi.test.ts checks them against shared/openapi.json (generated from the server), so a
+ * renamed or removed field fails the tests, not the page.
  *
  * Each call presents the access token that applies (tokens.ts): the robot's own, else the
  * page's, as `Authorization: Bearer`; links get it as `?token=`. A robot token the server refuses
@@ -17,10 +22,12 @@
  */
 import { tokens as pageTokens, type Tokens } from './tokens';
 
-/** The learners a robot can be created with (the server refuses others, with a message). */
-export const LEARNERS = ['default', 'dudc', 'hcgs'] as const;
-export const VOICES = ['man', 'woman', 'child'] as const;
-export type Voice = (typeof VOICES)[number];
+/** The fields each parser below reads, by the name of their schema in the OpenAPI document. */
+export const RESPONSE_FIELDS = {
+  RobotPublic: ['id', 'name', 'learner', 'voice', 'ticks', 'contexts', 'created_at'],
+  Catalog: ['learners', 'teachers', 'voices', 'vowels', 'limits'],
+  VowelPublic: ['key', 'ipa', 'keyword', 'core'],
+} as const;
 
 export class ApiError extends Error {
   readonly status: number | null;
@@ -296,4 +303,55 @@ export async function fetchVowels(options: ApiOptions = {}): Promise<VowelTable>
 
 export async function fetchPbTokens(options: ApiOptions = {}): Promise<PbToken[]> {
   return parsePbTokens(await json('/api/vowels/pb', {}, options));
+}
+
+// ------------------------------------------------------------------ catalog
+export interface CatalogVowel {
+  key: string;
+  ipa: string;
+  keyword: string;
+  core: boolean;
+}
+
+/** GET /api/catalog: every list of names the page offers, from the server's registries. */
+export interface Catalog {
+  /** Learners a robot can be created with, the default first. */
+  learners: string[];
+  /** Who can teach a live robot ("human" first). */
+  teachers: string[];
+  voices: string[];
+  vowels: CatalogVowel[];
+  limits: Record<string, number>;
+}
+
+function strings(v: unknown, what: string): string[] {
+  if (!Array.isArray(v) || v.length === 0 || !v.every((x) => typeof x === 'string')) {
+    throw new ApiError(`the catalog's ${what} is not a list of names`);
+  }
+  return v as string[];
+}
+
+export function parseCatalog(v: unknown): Catalog {
+  if (!isObject(v)) throw new ApiError('the catalog is not an object');
+  const vowels = Array.isArray(v.vowels) ? v.vowels : [];
+  const limits: Record<string, number> = {};
+  for (const [key, value] of Object.entries(isObject(v.limits) ? v.limits : {})) {
+    if (typeof value === 'number') limits[key] = value;
+  }
+  return {
+    learners: strings(v.learners, 'learners'),
+    teachers: strings(v.teachers, 'teachers'),
+    voices: strings(v.voices, 'voices'),
+    vowels: vowels.filter(isObject).map((x) => ({
+      key: String(x.key),
+      ipa: typeof x.ipa === 'string' ? x.ipa : String(x.key),
+      keyword: typeof x.keyword === 'string' ? x.keyword : '',
+      core: x.core === true,
+    })),
+    limits,
+  };
+}
+
+export async function fetchCatalog(options: ApiOptions = {}): Promise<Catalog> {
+  return parseCatalog(await json('/api/catalog', {}, options));
 }

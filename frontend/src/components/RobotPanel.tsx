@@ -1,5 +1,5 @@
-import { useId, useRef, useState, type FormEvent } from 'react';
-import { brainUrl, createRobot, deleteRobot, historyCsvUrl, importBrain, LEARNERS, VOICES, type Robot } from '../api/rest';
+import { useEffect, useId, useRef, useState, type FormEvent } from 'react';
+import { brainUrl, createRobot, deleteRobot, fetchCatalog, historyCsvUrl, importBrain, type Robot } from '../api/rest';
 
 interface Props {
   robots: Robot[];
@@ -22,12 +22,29 @@ function text(error: unknown): string {
 export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError, onAdopt, onReady }: Props) {
   const ids = useId();
   const [name, setName] = useState('');
-  const [learner, setLearner] = useState<string>(LEARNERS[0]);
-  const [voice, setVoice] = useState<string>('man');
+  // The learners and voices come from the server's registries (GET /api/catalog), the first of each chosen.
+  const [choices, setChoices] = useState<{ learners: string[]; voices: string[] }>({ learners: [], voices: [] });
+  const [learner, setLearner] = useState<string>('');
+  const [voice, setVoice] = useState<string>('');
   const [busy, setBusy] = useState(false);
   const [message, setMessage] = useState<{ ok: boolean; text: string } | null>(null);
   const fileRef = useRef<HTMLInputElement>(null);
   const selected = robots.find((r) => r.id === selectedId) ?? null;
+
+  useEffect(() => {
+    let live = true;
+    fetchCatalog()
+      .then((catalog) => {
+        if (!live) return;
+        setChoices({ learners: catalog.learners, voices: catalog.voices });
+        setLearner((l) => l || catalog.learners[0]);
+        setVoice((v) => v || catalog.voices[0]);
+      })
+      .catch((error: unknown) => live && setMessage({ ok: false, text: `The server's lists are missing: ${text(error)}` }));
+    return () => {
+      live = false;
+    };
+  }, []);
 
   const create = async (e: FormEvent) => {
     e.preventDefault();
@@ -126,7 +143,7 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
         <div className="field">
           <label htmlFor={`${ids}-learner`}>Learner</label>
           <select id={`${ids}-learner`} value={learner} onChange={(e) => setLearner(e.target.value)} data-testid="robot-learner">
-            {LEARNERS.map((l) => (
+            {choices.learners.map((l) => (
               <option key={l} value={l}>
                 {l}
               </option>
@@ -136,7 +153,7 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
         <div className="field">
           <label htmlFor={`${ids}-voice`}>Voice</label>
           <select id={`${ids}-voice`} value={voice} onChange={(e) => setVoice(e.target.value)} data-testid="robot-voice">
-            {VOICES.map((v) => (
+            {choices.voices.map((v) => (
               <option key={v} value={v}>
                 {v}
               </option>

@@ -99,7 +99,8 @@ from babbler.server.protocol import (
     Welcome,
     encode_audio,
 )
-from babbler.server.settings import TEACHER_MODES, Settings
+from babbler.server.protocol import TEACHER_MODES
+from babbler.server.settings import Settings
 from babbler.store import NotFoundError, Robot, Store
 from babbler.teachers.human import HumanTeacher
 from babbler.teachers.microphone import MicrophoneContext

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from fastapi import FastAPI
 
-from babbler.server.routes import access, gallery, host, robots, sessions, vowels
+from babbler.server.routes import access, catalog, gallery, host, robots, sessions, vowels
 
 
 def include_all(app: FastAPI) -> None:
     """Register every REST router on ``app`` (all under ``/api``)."""
-    for module in (access, robots, sessions, gallery, vowels, host):
+    for module in (access, catalog, robots, sessions, gallery, vowels, host):
         app.include_router(module.router)

@@ -6,6 +6,7 @@ from fastapi import APIRouter
 
 from babbler.server.deps import SettingsDep, StoreDep
 from babbler.server.models import AccessInfo, LimitsPublic
+from babbler.server.settings import Settings
 
 router = APIRouter(prefix="/api", tags=["access"])
 
@@ -21,9 +22,10 @@ def access_info(settings: SettingsDep, store: StoreDep) -> AccessInfo:
     return AccessInfo(
         tokens_required=settings.tokens_required, open_creation=settings.open_creation,
         robots=len(store.list_robots()),
-        limits=LimitsPublic(
-            max_robots=settings.max_robots, max_connections=settings.max_connections,
-            max_connections_per_robot=settings.max_connections_per_robot,
-            max_message_bytes=settings.max_message_bytes, max_messages_per_second=settings.max_messages_per_second,
-            max_brain_file_bytes=settings.max_brain_file_bytes, reconnect_grace=settings.reconnect_grace),
+        limits=limits_public(settings),
     )
+
+
+def limits_public(settings: Settings) -> LimitsPublic:
+    """The server's public limits, from its settings."""
+    return LimitsPublic(**{name: getattr(settings, name) for name in LimitsPublic.model_fields})

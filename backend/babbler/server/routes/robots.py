@@ -23,6 +23,7 @@ from fastapi.concurrency import run_in_threadpool
 from babbler import learners, serialization
 from babbler.brain import validate_brain_tree
 from babbler.brain.brain import Brain, BrainConfig
+from babbler.mouth.voices import VOICE_NAMES
 from babbler.server.access import Access, join_path
 from babbler.server.deps import (
     AccessDep,
@@ -46,7 +47,6 @@ from babbler.store.brain_file import read_brain_file
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
 BRAIN_MEDIA_TYPE = "application/octet-stream"
-VOICES = ("man", "woman", "child")
 _ACCESS_RESPONSES: dict[int | str, dict] = {
     401: {"description": "no token, and this server requires one"},
     403: {"description": "the token does not open this robot"},
@@ -234,8 +234,8 @@ def _expanded_size(data: bytes) -> int | None:
 def _import(store: Store, access: Access, settings: Settings, metrics: Metrics, data: bytes, name: str | None,
             limits: serialization.Limits) -> tuple[int, str]:
     content = read_brain_file(data, limits)  # raises BrainFileError
-    if content.voice not in VOICES:
-        raise BrainFileError(f"not a valid brain file: robot.voice {content.voice!r} is not one of {VOICES}")
+    if content.voice not in VOICE_NAMES:
+        raise BrainFileError(f"not a valid brain file: robot.voice {content.voice!r} is not one of {VOICE_NAMES}")
     if content.learner not in learners.names():
         raise BrainFileError(f"not a valid brain file: robot.learner {content.learner!r} is not a known learner")
     if any(ord(c) < 32 for c in content.name) and name is None:
