@@ -18,10 +18,10 @@ from typing import Any
 
 from babbler.brain.brain import RewardOutcome, TickResult
 from babbler.learners.base import LABELS
+from babbler.store.records import REWARD_VALUE
 
-__all__ = ["REWARD_VALUE", "RECENT_REWARDS", "Progress"]
+__all__ = ["RECENT_REWARDS", "Progress"]
 
-REWARD_VALUE = {"good": 1, "none": 0, "bad": -1}  # a label's share of the balance
 RECENT_REWARDS = 12
 
 

@@ -25,7 +25,7 @@ import numpy as np
 from babbler.acoustics import measure_formants
 from babbler.body import Body
 from babbler.mouth import VOWEL_KEYS, from_unit, render, repair
-from babbler.store.records import ACTION_DIM
+from babbler.store.records import ACTION_DIM, REWARD_VALUE
 from babbler.teachers import CONVERGENCE_FACTOR
 
 __all__ = [
@@ -46,7 +46,7 @@ __all__ = [
     "vowel_groups",
 ]
 
-LABEL_SCORES: dict[str | None, int] = {"good": 1, "none": 0, "bad": -1, None: 0}
+LABEL_SCORES: dict[str | None, int] = {**REWARD_VALUE, None: 0}
 """What each reward adds to the running balance (None: no reward was applied)."""
 
 MEASURE_SAMPLE_RATE = 11025  # Hz, the body's native rate

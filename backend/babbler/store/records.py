@@ -13,10 +13,13 @@ from typing import Any
 
 import numpy as np
 
-CONTEXT_DIM = 725
-ACTION_DIM = 10
+from babbler.brain.context import CONTEXT_DIM, MOUTH_DIM
+from babbler.learners.base import LABELS  # the one list of reward labels
+
+ACTION_DIM = MOUTH_DIM  # an action is the mouth's part of a context
 HL_DIM = 10
-LABELS = ("good", "none", "bad")
+REWARD_VALUE: dict[str, int] = {"good": 1, "none": 0, "bad": -1}
+"""A label's share of a robot's reward balance (good minus bad): the one map, for the store, the loop and reports."""
 SQLITE_MAX_INT = 2**63 - 1
 
 _CONTEXT_DTYPE = np.dtype("<f4")
@@ -134,7 +137,7 @@ class RewardTally:
 
     @property
     def balance(self) -> int:
-        return self.good - self.bad
+        return sum(REWARD_VALUE[label] * getattr(self, label) for label in LABELS)
 
 
 @dataclass(frozen=True)
