@@ -19,9 +19,12 @@ def brain_check(monkeypatch):
 
 
 @pytest.fixture
-def db(tmp_path):
-    """A database with two robots; the first has a checkpoint. Returns (path, first id, second id)."""
-    path = tmp_path / "babbler.sqlite3"
+def db(store_url):
+    """A database (SQLite, then PostgreSQL) with two robots; the first has a checkpoint.
+
+    Returns (its URL, first id, second id).
+    """
+    path = store_url
     with open_store(path) as store:
         first = store.create_robot("Ada", "default", "child", {"seed": 1})
         second = store.create_robot("Bob", "dudc", "man", {})

@@ -31,18 +31,21 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 
 def add_db_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--db", type=Path, default=DEFAULT_DB, help="SQLite database (default data/babbler.sqlite3)")
+    parser.add_argument("--db", default=str(DEFAULT_DB), help="SQLite database (default data/babbler.sqlite3) "
+                        "or a postgresql://… URL")
 
 
-def open_database(path: Path, *, create: bool = False) -> Store:
-    """Open the database at ``path``; a missing file (unless ``create``) or an unusable one is a UsageError."""
+def open_database(where: str | Path, *, create: bool = False) -> Store:
+    """Open the database at ``where`` (a path or a URL); a missing SQLite file (unless ``create``) or an
+    unusable database is a UsageError."""
     from babbler.cli import UsageError
     from babbler.store import StoreError, open_store
 
-    if not create and not path.exists():
-        raise UsageError(f"no database at {path}")
+    is_url = "://" in str(where)
+    if not create and not is_url and not Path(where).exists():
+        raise UsageError(f"no database at {where}")
     try:
-        return open_store(path)
+        return open_store(str(where) if is_url else Path(where))
     except StoreError as error:
         raise UsageError(str(error)) from None
 
