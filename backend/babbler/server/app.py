@@ -21,13 +21,13 @@ from babbler.server.api_docs import render_docs
 from babbler.server.board import SharedSnapshot
 from babbler.server.access import Access
 from babbler.server.doorway import Doorway
-from babbler.server.durability import WalSync
 from babbler.server.hosts import HostPolicy
 from babbler.server.live import LiveHub
 from babbler.server.metrics import Metrics
+from babbler.server.profiling import ThreadProfiles
 from babbler.server.security import RequestGuard, SecurityHeaders, redact_access_log
 from babbler.server.settings import Settings
-from babbler.store import Store
+from babbler.store import open_store
 
 
 _DESCRIPTION = """A classroom of developmental robots learning vowels from Good / None / Bad rewards.
@@ -47,7 +47,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     ``/ws/host``, the API reference at ``/docs`` (script-free: :mod:`babbler.server.api_docs`) and its
     schema at ``/openapi.json``, and the built page at ``/``.
 
-    The database (``settings.db_path``) is opened when the app starts (its lifespan) and
+    The database (``settings.store_url``) is opened when the app starts (its lifespan) and
     closed when it stops, after every live robot has been checkpointed. The host token is
     ``settings.host_token`` or, when unset, a random one made here (``app.state.host_token``).
     """
@@ -57,13 +57,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        workers = ThreadPoolExecutor(max_workers=settings.worker_threads, thread_name_prefix="babbler-worker")
+        profiles = ThreadProfiles() if settings.profile_to is not None else None
+        if profiles is not None:
+            profiles.enable_here()  # the event loop's thread
+        workers = ThreadPoolExecutor(max_workers=settings.worker_threads, thread_name_prefix="babbler-worker",
+                                     initializer=None if profiles is None else profiles.enable_here)
         asyncio.get_running_loop().set_default_executor(workers)
-        synchronous = "FULL" if settings.durability == "full" else "NORMAL"
-        store = await asyncio.to_thread(Store, settings.db_path, synchronous=synchronous)
-        wal = WalSync(settings.db_path, enabled=settings.durability == "rewards")
+        store = await asyncio.to_thread(open_store, settings.store_url, durability=settings.durability)
         app.state.store = store
-        app.state.hub = LiveHub(store, settings, metrics, wal)
+        app.state.hub = LiveHub(store, settings, metrics)
         app.state.board = SharedSnapshot(app.state.hub, store, settings.host_curve_points,
                                          settings.host_update_seconds)
         app.state.access = Access(store, settings, host_token)
@@ -72,9 +74,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             await app.state.hub.close_all()
             store.close()
-            wal.close()
             app.state.hub = app.state.store = app.state.access = app.state.board = None
             workers.shutdown(wait=False, cancel_futures=True)
+            if profiles is not None and settings.profile_to is not None:
+                profiles.dump(settings.profile_to)
 
     # /docs is ours (api_docs): FastAPI's Swagger UI loads its scripts from a CDN.
     app = FastAPI(title="Babbler", version=__version__, description=_DESCRIPTION, docs_url=None,

@@ -10,9 +10,9 @@ from pathlib import Path
 from typing import Any
 
 from babbler.paths import DEFAULT_DB, FRONTEND_DIST
+from babbler.server.protocol import TEACHER_MODES
 
 PACINGS = ("continuous", "turn-taking")
-TEACHER_MODES = ("human", "stage2", "listening")
 
 
 @dataclass(frozen=True)
@@ -22,7 +22,9 @@ class Settings:
     Attributes:
         host: interface to bind; 127.0.0.1 unless told otherwise.
         port: TCP port.
-        db_path: the SQLite database file (created on first use).
+        db_path: the SQLite database file (created on first use), when ``database_url`` is unset.
+        database_url: ``postgresql://user:password@host:port/database`` to serve one school from one
+            database with several instances (``BABBLER_DATABASE_URL``; see docs/deployment.md), or None.
         frontend_dist: the built web page (``frontend/dist``); served at ``/`` when present.
         allowed_origins: browser origins (``"http://host:port"``) allowed to open a robot's
             WebSocket besides the server's own; a request without an Origin header (a
@@ -86,6 +88,8 @@ class Settings:
             ``M_ARENA_MAX``; 0 leaves its default of 8 per CPU): each worker thread would otherwise
             get an arena of its own that keeps its freed memory, and the server's resident memory
             would creep up for minutes.
+        profile_to: write a CPU profile of every server thread there at shutdown (see
+            :mod:`babbler.server.profiling`), or None.
         worker_threads: threads for brain and store work (the event loop's default executor):
             each live robot may have a tick and a state in flight, and waits for the database
             hold a thread, so a classroom needs more than Python's default (CPUs + 4).
@@ -94,6 +98,7 @@ class Settings:
     host: str = "127.0.0.1"
     port: int = 8000
     db_path: Path = field(default_factory=lambda: DEFAULT_DB)
+    database_url: str | None = field(default=None, repr=False)
     frontend_dist: Path = field(default_factory=lambda: FRONTEND_DIST)
     allowed_origins: tuple[str, ...] = ()
     public_names: tuple[str, ...] = ()
@@ -126,10 +131,18 @@ class Settings:
     compute_slots: int = 0
     malloc_arenas: int = 2
     worker_threads: int = 64
+    profile_to: Path | None = None
+
+    @property
+    def store_url(self) -> str:
+        """What :func:`babbler.store.open_store` opens: ``database_url``, else ``sqlite:///<db_path>``."""
+        return self.database_url or f"sqlite:///{self.db_path}"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "db_path", Path(self.db_path))
         object.__setattr__(self, "frontend_dist", Path(self.frontend_dist))
+        if self.profile_to is not None:
+            object.__setattr__(self, "profile_to", Path(self.profile_to))
         object.__setattr__(self, "allowed_origins", tuple(o.rstrip("/").lower() for o in self.allowed_origins))
         object.__setattr__(self, "public_names", tuple(_public_name(n) for n in self.public_names))
         for name in ("max_message_bytes", "max_messages_per_second", "flood_disconnect_after",
@@ -150,6 +163,8 @@ class Settings:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+        if self.database_url is not None and "://" not in self.database_url:
+            raise ValueError(f"database_url must be a URL such as postgresql://…, got {self.database_url!r}")
         if self.durability not in ("rewards", "full"):
             raise ValueError(f"durability must be 'rewards' or 'full', got {self.durability!r}")
         if self.teacher not in TEACHER_MODES:
@@ -236,6 +251,8 @@ def _parse(name: str, text: str) -> Any:
     defaults = Settings.__dataclass_fields__[name].default
     if name in ("db_path", "frontend_dist"):
         return Path(text)
+    if name == "profile_to":
+        return Path(text) if text.strip() else None
     if name in ("require_tokens", "open_creation"):
         lowered = text.strip().lower()
         if lowered in ("", "auto"):
@@ -245,7 +262,7 @@ def _parse(name: str, text: str) -> Any:
         if lowered in ("0", "false", "no", "off"):
             return False
         raise ValueError(f"BABBLER_{name.upper()}={text!r} must be true, false or auto")
-    if name == "host_token":
+    if name in ("host_token", "database_url"):
         return text.strip() or None
     if name in ("allowed_origins", "public_names"):
         return tuple(part.strip() for part in text.split(",") if part.strip())

@@ -23,6 +23,7 @@ from fastapi.concurrency import run_in_threadpool
 
 from babbler import learners, serialization
 from babbler.brain.brain import Brain, BrainConfig
+from babbler.mouth.voices import VOICE_NAMES
 from babbler.server.access import Access, join_path
 from babbler.server.brain_import import check_importable, import_limits
 from babbler.server.deps import (
@@ -48,7 +49,6 @@ from babbler.store.brain_file import check_name, read_brain_file
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
 BRAIN_MEDIA_TYPE = "application/octet-stream"
-VOICES = ("man", "woman", "child")
 _ACCESS_RESPONSES: dict[int | str, dict] = {
     401: {"description": "no token, and this server requires one"},
     403: {"description": "the token does not open this robot"},
@@ -240,8 +240,8 @@ def _expanded_size(data: bytes) -> int | None:
 def _import(store: Store, access: Access, settings: Settings, metrics: Metrics, data: bytes, name: str | None,
             limits: serialization.Limits) -> tuple[int, str]:
     content = read_brain_file(data, limits)  # raises BrainFileError
-    if content.voice not in VOICES:
-        raise BrainFileError(f"not a valid brain file: robot.voice {content.voice!r} is not one of {VOICES}")
+    if content.voice not in VOICE_NAMES:
+        raise BrainFileError(f"not a valid brain file: robot.voice {content.voice!r} is not one of {VOICE_NAMES}")
     if not learners.is_known(content.learner):
         raise BrainFileError(f"not a valid brain file: robot.learner {content.learner!r} is not a known learner")
     content = dataclasses.replace(content, config=check_importable(content))
