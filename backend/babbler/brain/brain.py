@@ -39,6 +39,7 @@ from babbler import learners as learner_registry
 from babbler.body import Body
 from babbler.brain.babbling import ROBOT_LEARNER, learner_options
 from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
+from babbler.learners.abilities import CrossContextQueue
 from babbler.memory.tree import IHDRTree
 
 BRAIN_STATE_VERSION = 1
@@ -310,11 +311,14 @@ class Brain:
         Thesis §5.2.5: the prototype updating queue holds the last few prototypes the robot
         visited, in any context. A learner's own queue covers its context; here a rewarded
         prototype's fresh Q flows (eq. 5.19) to the recent prototypes of *other* contexts,
-        most recent first, for learners that expose ``propagate`` (HCGS).
+        most recent first, for learners that declare
+        :class:`~babbler.learners.abilities.CrossContextQueue` (HCGS).
         """
         learner = self.learners[context_id]
         learner.feedback(label)
-        key = getattr(learner, "last_prototype", None)
+        if not isinstance(learner, CrossContextQueue):
+            return
+        key = learner.last_prototype
         if key is None:
             return
         if label is not None:

@@ -8,7 +8,9 @@ Public entry points (stable, for outside harnesses too)::
     x = learner.propose(); learner.feedback("good")    # see babbler.learners.base
     state = learner.state_dict(); same = learners.restore(state)
 
-Implementations are imported lazily, so importing this package stays cheap.
+Implementations are imported lazily, so importing this package stays cheap. A new learner is
+usable by every harness once :func:`babbler.learners.check.check_learner` passes on it; optional
+abilities are declared as Protocols in :mod:`babbler.learners.abilities`.
 """
 
 from __future__ import annotations

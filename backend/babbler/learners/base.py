@@ -50,6 +50,13 @@ def check_label(label: Label) -> Label:
     return label
 
 
+def check_flag(name: str, value: Any) -> bool:
+    """Validate a true/false option ``name``; returns it as bool or raises ValueError."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be true or false, got {value!r}")
+    return bool(value)
+
+
 def clip_to_box(x: np.ndarray, repair: Repair | None) -> np.ndarray:
     """Clip ``x`` (dim,) to ``[0, 1]^dim`` and apply ``repair`` if given; returns float64 (dim,)."""
     x = np.clip(np.asarray(x, dtype=np.float64), 0.0, 1.0)

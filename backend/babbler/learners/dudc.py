@@ -73,7 +73,7 @@ from typing import Any
 import numpy as np
 
 from babbler.learners._rng import load_rng_state, make_rng, rng_state
-from babbler.learners.base import Label, Learner, Repair
+from babbler.learners.base import Label, Learner, Repair, check_flag
 
 __all__ = ["DUDC", "emmp_direction", "maturity", "update_direction"]
 
@@ -199,8 +199,8 @@ class DUDC(Learner):
             raise ValueError(f"direction must be one of {_DIRECTIONS}, got {direction!r}")
         self.move = move
         self.direction = direction
-        self.reset_on_good = bool(reset_on_good)
-        self.blocked_is_bad = bool(blocked_is_bad)
+        self.reset_on_good = check_flag("reset_on_good", reset_on_good)
+        self.blocked_is_bad = check_flag("blocked_is_bad", blocked_is_bad)
 
         self._rng = make_rng(self.seed)
         psi = self._rng.standard_normal(self.dim)

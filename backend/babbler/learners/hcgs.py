@@ -98,8 +98,9 @@ from typing import Any
 
 import numpy as np
 
+from babbler.learners.abilities import CrossContextQueue
 from babbler.learners._rng import load_rng_state, make_rng, rng_state
-from babbler.learners.base import Label, Learner, Repair
+from babbler.learners.base import Label, Learner, Repair, check_flag
 from babbler.learners.boltzmann import boltzmann_choice
 from babbler.learners.conjugate_gradient import polak_ribiere
 from babbler.learners.dski import dski_value_gradient, dski_weights
@@ -148,7 +149,7 @@ def _number(name: str, value: Any, low: float, high: float = math.inf, *, intege
     return int(value) if integer else number
 
 
-class HCGS(Learner):
+class HCGS(Learner, CrossContextQueue):
     """High-dimensional Conjugate Gradient Search (Joshi 2003, §5.2), an ask/tell :class:`Learner`.
 
     Parameters
@@ -237,7 +238,7 @@ class HCGS(Learner):
         if follow not in _FOLLOW:
             raise ValueError(f"follow must be one of {_FOLLOW}, got {follow!r}")
         self.follow = follow
-        self.recycle = bool(recycle)
+        self.recycle = check_flag("recycle", recycle)
         self.bad_threshold = None if bad_threshold is None else _number("bad_threshold", bad_threshold, 1,
                                                                         integer=True)
 
@@ -385,7 +386,7 @@ class HCGS(Learner):
     # -- the brain's queue across contexts ------------------------------------------------------
     # Thesis §5.2.5: the prototype updating queue holds the *recent prototypes*, whichever context
     # they belong to. This learner's own queue covers its context; the brain chains the others
-    # through these three methods. A key is (reorganisation count, micro-cluster index): a
+    # through these three methods (:class:`~babbler.learners.abilities.CrossContextQueue`). A key is (reorganisation count, micro-cluster index): a
     # reorganisation renumbers the clusters, so older keys go stale and stop the chain.
 
     @property

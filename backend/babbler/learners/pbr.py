@@ -168,7 +168,7 @@ from typing import Any
 
 import numpy as np
 
-from babbler.learners.base import Label, Learner, Repair, clip_to_box
+from babbler.learners.base import Label, Learner, Repair, check_flag, clip_to_box
 from babbler.learners.bisection.belief import Belief, corrected_belief, corrected_weights
 from babbler.learners.bisection.cuts import reachable_cuts, variance_reduction
 from babbler.learners.bisection.history import History
@@ -243,9 +243,7 @@ class PBRLearner(Learner):
         self.corner_exit = _check("corner_exit", corner_exit, 0.0, 1.0)
         if self.prior_mass >= 1.0:
             raise ValueError(f"prior_mass must lie in (0, 1), got {prior_mass!r}")
-        if not isinstance(open_at_middle, (bool, np.bool_)):
-            raise ValueError(f"open_at_middle must be true or false, got {open_at_middle!r}")
-        self.open_at_middle = bool(open_at_middle)
+        self.open_at_middle = check_flag("open_at_middle", open_at_middle)
         self.home_every = None if home_every is None else int(_check("home_every", home_every, 1, 1_000_000))
         if self.home_every is not None and self.prior_width is None:
             raise ValueError("home_every needs a babbling prior (prior_width): homing returns controls to its windows")

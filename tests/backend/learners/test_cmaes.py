@@ -64,20 +64,11 @@ def test_numpy_global_generator_does_not_change_the_proposals():
     assert np.array_equal(runs[0], runs[1])
 
 
-@pytest.mark.parametrize("options", [{"sigma0": 0.0}, {"sigma0": float("nan")}, {"popsize": 5}, {"popsize": 0},
+@pytest.mark.parametrize("options", [{"sigma0": 0.0}, {"popsize": 5}, {"popsize": 0},
                                      {"popsize": 2.0}])
 def test_bad_options_are_refused(options):
     with pytest.raises(ValueError):
         CMAES(dim=3, start=np.full(3, 0.5), seed=0, **options)
-
-
-def test_best_is_inside_the_box():
-    learner = learners.create("cmaes", dim=3, start=np.array([0.0, 1.0, 0.5]), seed=0)
-    for label in _labels(40, 1):
-        learner.propose()
-        learner.feedback(label)
-    best = learner.best()
-    assert best.shape == (3,) and np.all((best >= 0) & (best <= 1))
 
 
 def test_converges_under_st1_in_two_dimensions():

@@ -9,7 +9,6 @@ import pytest
 
 from babbler import learners
 from babbler.learners.dudc import DUDC, emmp_direction, maturity, update_direction
-from babbler.serialization import dumps, loads
 
 
 def _unit(rng: np.random.Generator, d: int) -> np.ndarray:
@@ -161,59 +160,6 @@ def test_registry_creates_dudc_with_options():
 def test_bad_options_raise(bad):
     with pytest.raises(ValueError):
         DUDC(2, np.zeros(2), seed=0, **bad)
-
-
-def test_repair_is_applied_to_every_proposal():
-    def repair(x):
-        y = x.copy()
-        y[1] = max(y[1], y[0])  # an order constraint, like the formants'
-        return y
-
-    rng = np.random.default_rng(0)
-    learner = DUDC(3, np.array([0.9, 0.1, 0.5]), seed=5, repair=repair, delta0=0.5)
-    assert learner.start[1] >= learner.start[0]
-    for _ in range(300):
-        x = learner.propose()
-        assert x[1] >= x[0] and np.all((0 <= x) & (x <= 1))
-        learner.feedback(["good", "none", "bad", None][rng.integers(4)])
-    assert learner.best()[1] >= learner.best()[0]
-
-
-def _drive(learner, steps, rng, target):
-    out = []
-    prev = np.linalg.norm(learner.start - target)
-    for _ in range(steps):
-        x = learner.propose()
-        out.append(x)
-        d = np.linalg.norm(x - target)
-        learner.feedback("bad" if d > prev else ("good" if rng.random() < 0.05 else "none"))
-        prev = d
-    return out
-
-
-@pytest.mark.parametrize("stop_pending", [False, True])
-def test_state_round_trip_mid_episode_continues_identically(stop_pending):
-    target = np.array([0.2, 0.7, 0.4, 0.9])
-    a = learners.create("dudc", dim=4, start=np.full(4, 0.5), seed=11)
-    _drive(a, 137, np.random.default_rng(0), target)
-    if stop_pending:
-        a.propose()
-    state = loads(dumps(a.state_dict(), "learner", 1), "learner", [1])[0]
-    b = learners.restore(state)
-    if stop_pending:
-        assert np.array_equal(a.pending, b.pending)
-        a.feedback("bad")
-        b.feedback("bad")
-    assert np.array_equal(
-        np.array(_drive(a, 60, np.random.default_rng(1), target)),
-        np.array(_drive(b, 60, np.random.default_rng(1), target)))
-    assert np.array_equal(a.best(), b.best())
-
-
-def test_same_seed_same_episode():
-    target = np.array([0.3, 0.3])
-    runs = [_drive(DUDC(2, np.full(2, 0.9), seed=4), 50, np.random.default_rng(2), target) for _ in range(2)]
-    assert np.array_equal(np.array(runs[0]), np.array(runs[1]))
 
 
 def test_converges_noise_free_in_2d_with_a_local_teacher():

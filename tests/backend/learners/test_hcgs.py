@@ -181,11 +181,9 @@ def test_no_reward_changes_no_q_value():
 
 # -- the learner contract ------------------------------------------------------------------------
 
-def test_registry_and_options_round_trip():
+def test_registry_passes_the_options():
     learner = learners.create("hcgs", dim=3, start=np.full(3, 0.5), seed=0, clusters=100, reorganise="thesis")
-    assert isinstance(learner, HCGS) and learner.micro.capacity == 100
-    again = HCGS(3, np.full(3, 0.5), seed=0, **learner.options())
-    assert again.options() == learner.options()
+    assert isinstance(learner, HCGS) and learner.micro.capacity == 100 and learner.reorganise == "thesis"
 
 
 @pytest.mark.parametrize("bad", [{"clusters": 0}, {"kernel_factor": 0.0}, {"alpha": 0.0}, {"gamma": 1.0},
@@ -197,7 +195,7 @@ def test_bad_options_raise(bad):
         HCGS(2, np.zeros(2), seed=0, **bad)
 
 
-@pytest.mark.parametrize("reorganise", ["none", "thesis", "fixed"])
+@pytest.mark.parametrize("reorganise", ["none", "thesis"])  # "fixed", the default, is in check_learner
 def test_repair_is_applied_to_every_proposal_and_to_best(reorganise):
     def repair(x):
         y = x.copy()
@@ -213,8 +211,7 @@ def test_repair_is_applied_to_every_proposal_and_to_best(reorganise):
     assert best[2] >= best[1]
 
 
-@pytest.mark.parametrize("reorganise, pending", [("fixed", False), ("fixed", True), ("thesis", True),
-                                                 ("none", False)])
+@pytest.mark.parametrize("reorganise, pending", [("thesis", True), ("none", False)])  # "fixed": check_learner
 def test_state_round_trip_mid_episode_continues_identically(reorganise, pending):
     target = np.array([0.2, 0.8, 0.5])
     a = learners.create("hcgs", dim=3, start=np.full(3, 0.4), seed=9, reorganise=reorganise, reorganise_every=60)
@@ -234,12 +231,6 @@ def test_state_round_trip_mid_episode_continues_identically(reorganise, pending)
         b.feedback(label)
     assert np.array_equal(_drive(a, 80, teacher_a), _drive(b, 80, teacher_b))
     assert np.array_equal(a.best(), b.best())
-
-
-def test_same_seed_same_episode():
-    target = np.array([0.3, 0.7])
-    runs = [_drive(HCGS(2, np.full(2, 0.9), seed=4), 60, _Teacher(target, np.full(2, 0.9))) for _ in range(2)]
-    assert np.array_equal(runs[0], runs[1])
 
 
 def test_fixed_gets_twenty_times_closer_noise_free_in_2d():

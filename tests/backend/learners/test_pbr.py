@@ -171,25 +171,6 @@ def test_option_validation(options, match):
 
 # --- state --------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("error", [0.0, 0.25])
-def test_restore_mid_episode_continues_identically(tmp_path, error):
-    draw = draw_episode(5, 6, "random")
-    original = learners.create("pbr", dim=6, start=draw.start, seed=draw.learner_seed)
-    teacher = ST1Teacher(draw.target, draw.start, error, np.random.default_rng(draw.noise_seed))
-    _teach(original, teacher, 37)
-    path = tmp_path / "learner.babbler"
-    save(path, original.state_dict(), kind="learner", version=1)
-    state, _ = load(path, kind="learner", versions=[1])
-    restored = learners.restore(state)
-    labels = np.random.default_rng(9).choice(["good", "none", "bad", None], size=40)
-    for label in labels:
-        a, b = original.propose(), restored.propose()
-        np.testing.assert_array_equal(a, b)
-        original.feedback(label)
-        restored.feedback(label)
-    np.testing.assert_array_equal(original.best(), restored.best())
-
-
 def test_history_stops_storing_past_max_history_and_restores_identically():
     """Past ``max_history`` the episode is no longer replayed, so the history only counts: its arrays stay
     at ``max_history`` (+ the start) however long the robot is taught; a restore continues identically."""
@@ -252,18 +233,6 @@ def test_an_unbounded_history_state_is_cut_on_restore():
         np.testing.assert_array_equal(learner.propose(), restored.propose())
         learner.feedback(label)
         restored.feedback(label)
-
-
-def test_restore_with_a_pending_proposal():
-    learner = PBRLearner(3, np.full(3, 0.2), seed=1)
-    learner.propose()
-    learner.feedback("bad")
-    pending = learner.propose()
-    restored = learners.restore(learner.state_dict())
-    np.testing.assert_array_equal(restored.pending, pending)
-    restored.feedback("none")
-    learner.feedback("none")
-    np.testing.assert_array_equal(restored.propose(), learner.propose())
 
 
 # --- repair -------------------------------------------------------------------------------------

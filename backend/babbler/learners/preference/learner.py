@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from babbler.learners.base import Label, Learner, Repair
+from babbler.learners.base import Label, Learner, Repair, check_flag
 from babbler.learners.preference.channel import LABEL_INDEX
 from babbler.learners.preference.particles import ComparisonPosterior
 
@@ -67,7 +67,8 @@ class PreferenceLearner(Learner):
         self.n_particles, self.max_comparisons = int(particles), int(max_comparisons)
         self.n_candidates, self.trust = int(candidates), float(trust)
         self.rng = np.random.default_rng(self.seed)
-        self.learn_metric, self.tempering = bool(learn_metric), bool(tempering)
+        self.learn_metric = check_flag("learn_metric", learn_metric)
+        self.tempering = check_flag("tempering", tempering)
         self.posterior = ComparisonPosterior(self.dim, self.n_particles, self.max_comparisons, self.rng)
         self.posterior.learn_metric, self.posterior.tempering = self.learn_metric, self.tempering
         self.previous = self.start.copy()

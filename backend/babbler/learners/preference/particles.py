@@ -253,6 +253,7 @@ class ComparisonPosterior:
             "labels": self.labels.copy(),
             "table": self.channel.table.copy(), "step_scale": self.step_scale, "whiten": self.whiten.copy(),
             "added": self.added, "eta": self.eta, "scores": self.scores.copy(),
+            "loglik": self.loglik.copy(), "weights": self.weights.copy(),
         }
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -270,8 +271,12 @@ class ComparisonPosterior:
         self.added = int(state["added"])
         self.eta = float(state["eta"])
         self.scores = np.asarray(state["scores"], dtype=np.float64)
-        self.bins = self._bins_of(self.points, self.log_tau)
+        # C order, as add() leaves it: sums over another layout round differently, and a restore must continue exactly.
+        self.bins = np.ascontiguousarray(self._bins_of(self.points, self.log_tau))
         self._reweight()
+        if "weights" in state:  # recomputing them may differ in the last bit; a restore continues exactly
+            self.loglik = np.asarray(state["loglik"], dtype=np.float64)
+            self.weights = np.asarray(state["weights"], dtype=np.float64)
 
 
 def _distances(points: np.ndarray, others: np.ndarray) -> np.ndarray:
