@@ -1,54 +1,18 @@
 """The developmental prior a robot's learners start with: babble near the rest posture.
 
-A new context's learner starts at the voice's rest posture (:attr:`babbler.body.Body.rest_action`).
-Its prior over where the wanted sound lies is *not* the whole HL box: an infant's babbling
-varies the vocal tract's resonances widely while phonation stays habitual. So each control
-gets a half-width around the rest posture (unit-box units; the rest of the prior mass,
-``1 - BABBLING_MASS``, still covers the whole box, so nothing is out of reach):
+A new context's learner starts at the voice's rest posture (:attr:`babbler.body.Body.rest_action`)
+and expects the wanted sound near it: each control gets a half-width :data:`BABBLING_WIDTHS` (unit-box
+units) around the rest posture, holding :data:`BABBLING_MASS` of the prior; the rest still covers
+the whole box, so nothing is out of reach. The vocal-tract resonances get wide windows (f1, f2 0.30:
+the span of a vowel triangle; f3, f4 0.15), f0 a narrower one (0.10: intonation), and the glottal,
+pressure, lip and velum controls narrow ones (0.05: the habitual modal, oral voice). The widths come
+from the controls' physiology, not from any teacher's targets.
 
-======  =====  ==============================================================
-f0      0.10   ±45 Hz: intonation, not vowel quality
-f1, f2  0.30   ±336 Hz / ±825 Hz: the span of a vowel triangle
-f3, f4  0.15   ±540 Hz / ±390 Hz
-ag..an  0.05   glottal areas, pressure, lips, velum: the habitual (modal, oral) voice
-======  =====  ==============================================================
-
-Why it matters (measured with the ST-1 rules on the child voice, 3 seeds per vowel): under
-an HL-distance teacher the default learner reaches 1/20 of the start distance in 41–67
-answers with this prior instead of 84–96 with a uniform one, and its first ten answers stay
-at 0.37–0.49 from the target instead of 1.7 (the uniform prior's first cuts cross the whole
-box). Under the listening teacher, far moves land on perceptual plateaus — silence (low ag
-or ps), nasality (an above 0.2) — where every answer is a tie, "None", which a comparison
-learner reads as "keep going".
-
-With this prior the default learner sizes its shortest move by the quartile range rather than
-the standard deviation (the thin tail over the whole box inflates the sd several-fold, and
-moves of 0.4-0.6 in a glottal area went straight into silence). Under the listening teacher
-(600 answers, child voice, 2 seeds per vowel) the mean distance of the last 50 answers went
-from 3.4-12.8 (5 of 10 runs ended on a silent or nasal plateau) to 0.5-4.2 (none did).
-
-With the prior comes the *homing test* (:mod:`babbler.learners.bisection.homing`): every
-``HOME_EVERY`` utterances (doubling after each failure) the learner asks whether its estimate
-sounds better with every control that strayed out of its window put back, and if the teacher
-agrees twice, forgets what pushed them out. Under the listening teacher the glottal controls,
-f0 and ps stray early (far from the vowel a breathier voice sounds closer) and a one-control
-move cannot bring them back. Measured with the learner alone (300 answers, child voice, pilot
-seeds 100-103, 5 vowels; the median over the 20 episodes of the median judged distance of the
-last 50 answers, as a fraction of the rest posture's): 0.43 → 0.10 at 0 % error and 0.81 → 0.30
-at 25 %; intervals of 5 and 20 gave the same within noise. Its cost where the target really is
-outside the windows (an HL-distance teacher, the vowels with f0, ag, ap +0.2 and ps -0.2): 61.7
-→ 60.7 answers to converge at 0 %, 185.5 → 220.2 at 25 % (30 episodes each); with the vowels
-themselves 53.7 → 56.7 and 148.3 → 146.0.
-
-The widths are fixed by the controls' physiology, not fitted to any teacher's targets.
-Only learners with a ``prior_width`` option use them (the default learner); DUDC and HCGS
-explore as the thesis describes.
-
-A robot's default learner also keeps to the placement models interior, faces and vertex
-(:data:`ROBOT_MODEL_PRIOR`): the benchmark's "central" model (targets clustered at the middle of
-the box) has no meaning for a vocal tract, whose reference point is its rest posture — the
-babbling prior's job. Corner search never runs in a robot (it needs a learner without a
-feasibility repair, and the mouth's formant order is one).
+With the prior come the homing test every :data:`HOME_EVERY` utterances
+(:mod:`babbler.learners.bisection.homing`) and the robot's placement models :data:`ROBOT_MODEL_PRIOR`
+(interior, faces, vertex: a vocal tract's reference point is its rest posture, not the box's middle).
+Only learners with a ``prior_width`` option take them (PBR); DUDC and HCGS explore as the thesis
+describes. Why, and what it was measured to change: ``docs/decisions/babbling-prior.md``.
 """
 
 from __future__ import annotations

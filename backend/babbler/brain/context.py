@@ -11,23 +11,13 @@ robot's rest posture), never on a running mean: a moving centre would shift ever
 prototype relative to new queries. With fixed centres a small drift of a scale moves
 contexts by only a small fraction of their spread.
 
-Units that follow (the IHDR novelty threshold δ = 7.0 lives in them): two independent
-random contexts are about ``sqrt(2 · 725) ≈ 38`` apart; δ = 7 is a ball of about a fifth
-of that spread. The statistics start from a prior (thesis: "the variance of both the sets is estimated by
-simulation data") worth ``prior_weight`` observations and then follow every context
-observed (thesis: "in later course this can be done on the fly"); the statistics and
-centres are part of the brain and saved with it.
-
-What is observed, and why the prior weighs 2000 observations: a stored prototype keeps
-the scale it was normalised with, so a scale that drifts by a fraction ``f`` moves every
-new query of the same sound by ``f`` times its distance from the centre (about 25 units for
-a vowel prompt, over 100 for silence, which lies far from the vowels' calibration mean).
-Observing every tick made repeated silence inflate the ear variance by ~0.5 % a tick (its
-squared distance from the running mean is many times the total variance): ten ticks of
-silence became a new context, and a stage-2 lesson's prompt became two. So the brain
-observes only the contexts that become *new* prototypes — the running variance of the
-distinct situations the memory holds — and the calibration prior counts as 2000 of
-them, so the scales move by well under a per cent per hundred new contexts.
+Units that follow: two independent random contexts are about ``sqrt(2 · 725) ≈ 38`` apart; the
+IHDR novelty threshold :attr:`babbler.brain.brain.BrainConfig.delta` lives in these units. The
+statistics start from a prior (thesis: "the variance of both the sets is estimated by simulation
+data") worth ``prior_weight`` observations, and then follow only the contexts that become new
+prototypes (thesis: "in later course this can be done on the fly"); statistics and centres are
+saved with the brain. Why only new prototypes, and why the prior weighs 2000 observations:
+``docs/decisions/context-normalisation.md``.
 """
 
 from __future__ import annotations

@@ -4,91 +4,20 @@ The learner orchestrates five small pieces, each in its own module:
 
 - :mod:`~babbler.learners.micro_clusters` — amnesic VQ of the actions taken into at most
   ``clusters`` micro-clusters (§5.2.1, eqs. 5.6–5.7), each carrying a Q value;
-- :mod:`~babbler.learners.dski` — the Q surface interpolated over the 15 nearest
-  micro-clusters (§5.2.2, eqs. 5.8–5.10);
-- :mod:`~babbler.learners.conjugate_gradient` — Polak–Ribière CG with the modified
-  secant line search (§5.2.3–5.2.4, eqs. 5.11–5.18), run on −Q (the Q values are sign
-  reversed so that the minimum is the best action), i.e. on the learner's *model*,
-  never on the teacher; the trial step comes from the sample density at the start
-  point (σ of eq. 5.9, as the last paragraph of §5.2.4 says);
-- Q-learning with the prototype updating queue (§5.2.5, eqs. 2.1 and 5.19) —
-  :func:`q_update` here;
-- :mod:`~babbler.learners.boltzmann` — the Boltzmann choice (eq. 2.2) between CG
-  exploitation and a random feasible action (§5.2.6).
+- :mod:`~babbler.learners.dski` — the Q surface interpolated over the nearest micro-clusters
+  (§5.2.2, eqs. 5.8–5.10);
+- :mod:`~babbler.learners.conjugate_gradient` — Polak–Ribière CG with the modified secant line
+  search (§5.2.3–5.2.4) on −Q, i.e. on the learner's model, never on the teacher;
+- Q-learning with the prototype updating queue (§5.2.5, eqs. 2.1 and 5.19) — :func:`q_update`;
+- :mod:`~babbler.learners.boltzmann` — the Boltzmann choice (eq. 2.2) between CG exploitation
+  and a random action in the exploration region (§5.2.6).
 
-One round: ``propose`` draws exploit-or-explore; ``feedback`` quantises the uttered
-action into its micro-cluster, updates the Q values along the queue, and runs the
-reorganisation rule.
-
-Micro-cluster reorganisation (§5.2.7) and the stagnation fix
-------------------------------------------------------------
-``reorganise="none"``: §5.2.1–5.2.6 alone.
-
-``reorganise="thesis"``: the first approach of §5.2.7. Every ``reorganise_every``
-steps ("after the context is repeated certain number of times") the visit-weighted
-mean of the centres is taken, every centre is pulled towards it by ``1 − n_i / max n``
-("based on the number of times each one is visited": the most visited stays, a never
-revisited one moves all the way), the random-exploration box shrinks by ``shrink``
-around the mean, and the counts (to 1: the pulled centre counts as one sample) and Q
-values are re-initialised. This is what the thesis's Fig. 6.7 shows stagnating: the box
-shrinks on a clock, whatever the teacher said, around where the learner has *been*; the
-hot micro-clusters keep absorbing every new action (the VQ updates the nearest centre once
-the list is full), so the resolution never follows the search.
-
-``reorganise="fixed"`` (default; the project's fix) keeps every HCGS piece and makes
-the coarse-to-fine hierarchy label-driven and local:
-
-1. *A moving trust region.* Random exploration is uniform in a box of half-width ``ρ``
-   (``radius0`` = 0.2 at first) around the latest CG exploitation result, intersected with
-   [0, 1]^d; CG itself is bounded to the same box. The region therefore follows the
-   model's optimum instead of a fixed, shrinking piece of the space, so the target
-   cannot stay locked out.
-2. *Coarse-to-fine on Good.* ST-1's Good is absolute (§5.1.3: "close enough at this
-   level"), so a Good is the moment to go one level finer: ``ρ`` halves and the region is
-   re-centred on the Good action, like DUDC's δ.
-3. *Recycled micro-clusters.* On Good the list is cleared except for the Good action
-   (Q = +1, the Good reward), and the creation threshold is scaled by ``2ρ``, so the VQ
-   resolution follows the search scale. Once the list is full, an action farther than
-   the threshold from every centre re-seeds the least recently updated micro-cluster
-   instead of dragging the nearest (hot) one towards it — the mechanism of Fig. 6.7.
-4. *Maturity restarts with each level* (both reorganising modes): the Boltzmann
-   temperature uses the steps since the last reorganisation ("this starts the new search
-   in the reduced space", §5.2.7).
-5. *Optional reversible rule* (``bad_threshold``, off by default): more Bads than that
-   since the last Good return to the last Good action with ``ρ`` doubled (DUDC's §5.1.2
-   rule). Pilots: harmful at 0 % error (it throws away progress made between Goods), no
-   help at 25 %.
-
-Pilot ablations (ST-1, d = 10, random placement, seeds 10000–10007, 3000 steps, 0 %):
-the fix converged (D ≤ D0/20) in 8/8 runs (median ≈ 860 steps); following the best-Q
-centre instead of the CG result (``follow="best"``) 6/8 with wandering; no following
-(``follow="none"``) 0/8; no recycling (``recycle=False``) 0/8 (2/8 with follow="exploit");
-the thesis mode 0/8, stagnating near D/D0 ≈ 0.5.
-
-Choices where the thesis is silent (all are options)
-----------------------------------------------------
-- Rewards r for Good / None / Bad: the thesis's tristate +1 / 0 / −1 (§2.3.2, "Zero (0)
-  for no reward"); a positive None (tried 0.5) makes every Q positive, exploitation
-  takes over and exploration stops. Label ``None`` (no reward came) updates no Q value.
-- Q-learning: α = 0.1 (§2.4, "e.g. 0.1"), γ = 0.9; the single ST-1 context is its own
-  successor, so ``max_A Q(s', a')`` of eq. 2.1 is the maximum over the micro-clusters.
-  The queue holds the micro-clusters of the last ``queue`` = 3 utterances (distinct, most
-  recent first); the first gets eq. 2.1, each older one eq. 5.19 with the freshly
-  updated Q of the one before it. A new micro-cluster starts at Q = 0 (§2.4).
-- Boltzmann (eq. 2.2) over two values: exploit = the fraction of the list's capacity
-  holding micro-clusters with Q > 0 ("sufficient actions with good Q-values"), explore
-  = 0; temperature ``θ0 / (1 + κ)``, κ = ln(1 + t / 40) the maturity of eq. 5.1 with t
-  the steps since the last reorganisation. Fewer than ``min_clusters`` micro-clusters:
-  explore (CG needs samples).
-- CG starts at the centre with the highest Q (ties: most visited), runs at most
-  ``cg_iterations`` = 3 iterations of ≤ ``line_iterations`` = 3 secant steps, each step
-  at most the local sparseness σ long, inside the region (pilots: 3 beat d = 10
-  iterations — long CG runs extrapolate the 15-neighbour surface past its data — and
-  cost a third).
-- Creation threshold (the "default distance threshold"): 0.1·√d.
-- DSKI kernel variance factor 0.5 (``kernel_factor``) and 15 neighbours.
-- ``best()``: the CG exploitation result on the current model (the start point while
-  fewer than ``min_clusters`` micro-clusters exist).
+One round: ``propose`` draws exploit-or-explore; ``feedback`` quantises the uttered action into
+its micro-cluster, updates the Q values along the queue, and runs the reorganisation rule:
+``"none"`` (§5.2.1–5.2.6 alone), ``"thesis"`` (§5.2.7's first approach, on a clock) or
+``"fixed"`` (the default: a trust region that follows the CG result and halves on each Good,
+with the micro-clusters recycled). Why the fix, its ablations, and the choices where the thesis
+is silent: ``docs/decisions/hcgs-reorganisation.md``.
 """
 
 from __future__ import annotations
@@ -193,9 +122,14 @@ class HCGS(Learner, CrossContextQueue):
 
     Attributes
     ----------
-    micro : the :class:`~babbler.learners.micro_clusters.MicroClusters`
-    lo, hi : (dim,) the exploration region;  radius : float ρ ("fixed")
-    reorganisations, exploits : int counters
+    micro : MicroClusters
+        The micro-clusters (:class:`~babbler.learners.micro_clusters.MicroClusters`).
+    lo, hi : (dim,) float arrays
+        Corners of the exploration region, in box units.
+    radius : float
+        Half-width ρ of the "fixed" region, in box units.
+    reorganisations, exploits : int
+        Reorganisations (levels) so far; CG exploitations so far.
     """
 
     name = "hcgs"

@@ -1,164 +1,18 @@
-"""PBR, probabilistic bisection by reflection: noisy one-coordinate bisection plus probes (the default learner before the preference learner).
+"""PBR, probabilistic bisection by reflection: noisy one-coordinate bisection plus probes.
 
-Design (measured under ST-1; see ``babbler bench table61`` and the notes in ``results/``):
+Each utterance differs from the previous one in one coordinate ``j``, so Bad / None says on
+which side of the midpoint of ``p_j`` and ``q_j`` the target's ``t_j`` lies, whatever the metric
+does to the other coordinates. The per-coordinate posterior is exact
+(:mod:`~babbler.learners.bisection.posterior`) and mixed over error rates and placement models
+(interior, faces, vertex, central); what cuts leave out (absolute Goods, probes) is restored by
+replaying the teacher for posterior draws (:mod:`~babbler.learners.bisection.belief`). Each
+utterance is the cut of largest expected variance reduction (:mod:`~babbler.learners.bisection.cuts`),
+a probe once convergence is likely enough, a corner query while the vertex model dominates
+(:mod:`~babbler.learners.bisection.vertices`), or with ``home_every`` a homing test
+(:mod:`~babbler.learners.bisection.homing`).
 
-- **One coordinate per move.** Each utterance differs from the previous one in a single
-  coordinate ``j``, so the teacher's Bad / None answers "is ``t_j`` below or above
-  ``(p_j + q_j) / 2``?" exactly, whatever the metric does to the other coordinates, as
-  long as it weighs coordinates separately or transforms the distance monotonically
-  (anisotropic or warped teachers). The per-coordinate posterior is kept exactly
-  (:mod:`~babbler.learners.bisection.posterior`; probabilistic bisection, Horstein 1963;
-  Waeber, Frazier & Henderson 2013).
-- **Unknown error rate and placement.** A Bayesian mixture over error rates ``e`` and
-  four prior shapes per coordinate (uniform; uniform plus face atoms; vertex: the faces
-  only; central: most of the density in the middle ``±central_window`` of the range), so
-  the same learner runs at 0% and 25% error, snaps onto faces and corners when the
-  answers say so, and narrows its search when they say the target is mid-range. The
-  placement models are a hierarchical prior over *where targets tend to lie*; they are
-  the benchmark's three placements (Joshi 2003 §6.1: center, boundary, random), which is
-  why a robot's brain keeps only the first three and uses its babbling prior instead
-  (:mod:`babbler.brain.babbling`). Measured without the central model and corner search
-  in ``results/README.md``.
-- **Corner search.** While the vertex model holds more than ``corner_threshold`` of the
-  weight (until it drops below ``corner_exit`` times that; to restart, it needs 0.5), the
-  learner utters the
-  corner whose answer tells most about which corner is the target, from the exact replay
-  of the episode for every corner (:mod:`~babbler.learners.bisection.vertices`): a move of
-  several coordinates between corners tests several of them in one answer, which
-  one-coordinate cuts cannot. When the search ends, the next utterance returns to the
-  posterior estimate (from a corner, a one-coordinate move reaches only half of each
-  coordinate's cuts). The vertex model's weight then comes from the same exact replay
-  (:func:`~babbler.learners.bisection.vertices.vertex_log_correction`), not from a few
-  sampled corners. Only without a repair and for ``dim <= 8``
-  (:data:`~babbler.learners.bisection.vertices.MAX_DIM`).
-- **Opening at the middle** (``open_at_middle``, with the central model). The first
-  utterance is the box's middle: Good there (within half the start distance) is likely
-  if the target is mid-range and impossible if it is a corner, so one answer tells the
-  two models apart before the cuts or the corner search have spent a step on the wrong
-  one.
-- **What cuts leave out.** Absolute Good labels (``|u - t| <= |u_0 - t| / 2^(k+1)``, an
-  Apollonius ball), the comparisons of probes, and the error-rate evidence of spoken
-  Goods are restored by replaying the exact teacher for stratified posterior draws
-  (:mod:`~babbler.learners.bisection.belief`): this re-weights the hypotheses (without
-  it ``e`` is estimated far too low at 25% and the posterior gets overconfident) and
-  gives a calibrated probability of convergence.
-- **Queries.** The cut with the largest expected reduction of posterior variance
-  (:mod:`~babbler.learners.bisection.cuts`), reachable from the current point in one move
-  of at least ``min_step · (1 + step_gain · e) · sd`` (bigger moves when the answers look
-  noisy: a teacher with a noisy distance errs on near-ties). A *probe* — the point most
-  likely to be within ``|u_0 - t| / 20`` of the target — is uttered instead when that
-  probability reaches ``probe_threshold`` (at least one cut between probes).
-- **Homing** (``home_every``, robots only: it needs the babbling prior). Every few
-  utterances the learner tests whether its estimate is better with the controls that left
-  their prior windows put back at the start, and forgets what those controls were told
-  when the teacher agrees twice (:mod:`~babbler.learners.bisection.homing`): a joint move,
-  which a teacher with non-separable valleys can require (see Known limits).
-- **Robustness.** Labels ``None`` (no reward) teach nothing but the teacher's previous
-  utterance still moves. With a ``repair``, moves that the repair would change are
-  avoided when a feasible one is nearly as good, never twice in a row. Episodes longer
-  than ``max_history`` stop replaying (the correction is frozen), so a step stays cheap.
-
-Parameters
-----------
-dim, start, seed, repair
-    See :class:`~babbler.learners.base.Learner`.
-errors : tuple of float in (0, 0.6], default (0.01, 0.05, 0.1, 0.17, 0.25, 0.33, 0.45)
-    Hypothesised label error rates.
-error_prior : tuple of float > 0, default (4, 3, 2, 1.5, 1, 1, 1)
-    Prior weights of ``errors`` (normalised).
-face_atom : float in [0, 0.49], default 0.2
-    Mass on each face of a coordinate under the "faces" model.
-model_prior : (interior, faces, vertex[, central]), default (0.2, 0.1, 0.3, 0.4)
-    Prior weights of the placement models; three weights leave the central model out.
-central_window : float in (0, 0.5), default 0.1
-    Half-width of the central model's window around 0.5: the half-width of ST-1's center
-    cube (``st1.md``), as the vertex model is its boundary placement. A wider window (0.15,
-    the default before) hedges against centred targets spread wider, but at d = 5, 25 %
-    error it cost 4-7 steps in center worlds on pilots (below), and the other cells moved
-    within noise.
-central_mass : float in (2 · central_window, 1), default 0.85
-    Share of the central model's density inside its window.
-probe_threshold : float in (0, 1], default 0.3
-    Probe when the estimated probability of converging reaches this.
-min_step : float > 0, default 0.5
-    Shortest move, in posterior standard deviations of the moved coordinate.
-step_gain : float >= 0, default 3
-    The shortest move grows by this times the posterior mean error rate.
-draws_per_error : int >= 1, default 20
-    Posterior draws per error hypothesis for the replay correction.
-refresh_every : int >= 1, default 5
-    Redraw at least this often (and after any label the cuts could not use).
-gate : float in (0, 1], default 0.5
-    Consider a probe only when a cheap upper bound on the convergence probability reaches
-    ``gate · probe_threshold``.
-max_history : int >= 1, default 600
-    Stop replaying the episode beyond this many utterances.
-prior_width : float in (0, 0.5], (dim,) such floats, or None, default None
-    None: every coordinate of the target is a priori uniform on the box (ST-1 draws the
-    start independently of the target). A number ``w``: a *developmental* prior — the
-    target is expected near the start, with ``prior_mass`` of each coordinate's interior
-    density on ``[start_j - w_j, start_j + w_j]`` (the rest spread over the box). The robot's
-    brain uses it: a vocal tract babbles around its rest posture first, which keeps the
-    first moves out of silence and nasal plateaus where a listening teacher's answers
-    are ties (Bad/None then carry no direction).
-prior_mass : float in (0, 1), default 0.8
-    See ``prior_width``.
-corner_threshold : float in (0, 1] or None, default 0.3
-    Search the corners while the vertex model's weight is above this (None: never); strictly
-    above, so that a prior weight equal to it (the default's 0.3) waits for evidence.
-corner_exit : float in [0, 1], default 0.1
-    Once searching, stop when the weight falls below ``corner_exit · corner_threshold``
-    (a few noisy answers must not toggle the search). Since the vertex model's weight is
-    exact (no Monte-Carlo swings), what ends a search in a vertex world is a run of wrong
-    labels, and leaving then is costly: the re-entry needs a weight of 0.5, which cuts
-    rebuild slowly (pilot d = 5, 25 %, boundary: the slowest runs left once and spent
-    25-50 cuts before coming back).
-
-    Pilots for (central_window, corner_exit), d = 5, 25 % error, 300 runs, mean steps
-    center / boundary:
-    runs 10000-10299 (where they were chosen): (0.15, 0.25) 57.9 / 9.7, (0.1, 0.25)
-    53.6 / 9.6, (0.1, 0.1) 54.3 / 8.9; runs 10300-10599 (held out): (0.15, 0.25) 59.6 /
-    9.3, (0.1, 0.1) 52.7 / 8.4.
-open_at_middle : bool, default True
-    Utter the box's middle first (only without a repair and with the central model).
-home_every : int >= 1 or None, default None
-    Utterances between homing tests (doubling after each failed one); None: no homing.
-    Needs ``prior_width``. A robot's brain uses :data:`babbler.brain.babbling.HOME_EVERY`.
-
-The defaults were tuned on pilot episodes (runs 10000+ of ``bench table61``), never on the
-reported runs 0-99.
-
-Known limits (measured; the next designs should start here):
-
-- **Non-separable metrics trap one-coordinate moves.** Under the listening teacher (child
-  voice, 600 answers, learner alone with the mouth, no homing), the estimate stops where one-control
-  moves do not improve the cepstral distance although a joint move does: for /e/ it ended at
-  0.19 of the start distance with ap and ps 0.29 and 0.40 from the target (ag 0.05); putting
-  ap, ps or both back made it worse (0.35, 0.23, 0.45), scans of ap and ps alone over the
-  box found nothing better than 0.19, while the straight line to the
-  target improves all along (0.16, 0.15, 0.13 at 1/4, 1/2, 3/4; the target: 0.02). The answers
-  there are consistent, not noise: a per-coordinate error rate (each control its own ``e``)
-  did not help, nor did forgetting old cuts, nor holding phonation until the formants
-  settled (tried, not kept). Escaping needs moves along several controls at once; homing is
-  one (measured in :mod:`babbler.brain.babbling`), for the controls that left their windows.
-  Inside the windows the trap remains. A Hooke-Jeeves pattern test (every 10 utterances,
-  E, P, E with P = E + the estimate's net move since the last test, passed as homing is;
-  on a pass each moved control's posterior restarts in a window around P) was tried on
-  pilots and not kept: learner alone, 600 answers, seeds 100-105 x 5 vowels, at 0 % it
-  converged in 16 of 30 episodes against 7 (median last-50 ratio 0.079 against 0.091),
-  but at 25 % in 2 against 7 (0.147 against 0.134: a wrong pass restarts several controls
-  at once), and under an HL-distance teacher it cost 11 % (0 %: 56.7 -> 63.2 answers) and
-  9 % (25 %: 146.0 -> 159.6). Gating it on the estimated error rate (< 0.1) kept 25 %
-  where it was (median 0.134, 5 of 30) but gave less at 0 % (0.085, 13 of 30).
-- **Model weights are noisy after multi-coordinate moves.** The replay correction is a
-  Monte-Carlo mean over 20 draws per error rate; once corner queries or probes dominate the
-  episode, a model's weight swings with the draws (the vertex model's, before its exact
-  correction, in pilot run 10010, d = 5, 25 % error, a vertex world: 0.77, 0.46, 0.59,
-  0.47, 0.30, 0.79, 0.21 over seven answers). The vertex model's correction is now exact;
-  the other models' stay sampled and biased low, which is why corner search stops at
-  ``dim = 8``: at ``dim = 10`` random worlds entered futile corner searches (0 %: 68.5 steps
-  on pilots, against 53.5). Stratifying the draws by (model, error) cell, 5 or 20 each, did
-  not help (d = 5, 25 %: boundary 12.5 and 12.7 against 12.0 on pilots).
+The default learner before the preference learner; robots keep it. Design, pilot figures and
+known limits: ``docs/decisions/pbr-learner.md``.
 """
 
 from __future__ import annotations
@@ -201,8 +55,50 @@ def _check(name: str, value: float, low: float, high: float, low_open: bool = Fa
 
 
 class PBRLearner(Learner):
-    """Noisy probabilistic bisection by one-coordinate moves, with replay-calibrated probes and corner
-    search (module docstring)."""
+    """Noisy probabilistic bisection by one-coordinate moves, with replay-calibrated probes and corner search.
+
+    Parameters
+    ----------
+    dim, start, seed, repair
+        See :class:`~babbler.learners.base.Learner`.
+    errors : tuple of float in (0, 0.6], default (0.01, 0.05, 0.1, 0.17, 0.25, 0.33, 0.45)
+        Hypothesised label error rates.
+    error_prior : tuple of float > 0, default (4, 3, 2, 1.5, 1, 1, 1)
+        Prior weights of ``errors`` (normalised).
+    face_atom : float in [0, 0.49], default 0.2
+        Mass on each face of a coordinate under the faces model.
+    model_prior : 3 or 4 floats summing to 1, default (0.2, 0.1, 0.3, 0.4)
+        Prior weights of the models (interior, faces, vertex[, central]).
+    central_window : float in (0, 0.5), default 0.1
+        Half-width (box units) of the central model's window around 0.5.
+    central_mass : float in (2 central_window, 1), default 0.85
+        Share of the central model's density inside its window.
+    probe_threshold : float in (0, 1], default 0.3
+        Probe when the estimated probability of converging reaches this.
+    min_step, step_gain : float > 0 and float >= 0, default 0.5 and 3
+        Shortest move, ``min_step (1 + step_gain e) sd``, in posterior standard deviations of the
+        moved coordinate, ``e`` the posterior mean error rate.
+    draws_per_error, refresh_every : int >= 1, default 20 and 5
+        Posterior draws per error rate for the replay; redraw at least every ``refresh_every`` steps.
+    gate : float in (0, 1], default 0.5
+        Consider a probe only when an upper bound on the convergence probability reaches
+        ``gate * probe_threshold``.
+    max_history : int >= 1, default 600
+        Stop replaying the episode beyond this many utterances.
+    prior_width : float in (0, 0.5], (dim,) such floats, or None, default None
+        None: a uniform prior over the box. Otherwise the babbling prior: ``prior_mass`` of each
+        coordinate's interior density within ``start_j ± prior_width_j`` (:mod:`babbler.brain.babbling`).
+    prior_mass : float in (0, 1), default 0.8
+        See ``prior_width``.
+    corner_threshold : float in (0, 1] or None, default 0.3
+        Search the corners while the vertex model's weight is strictly above this (None: never).
+    corner_exit : float in [0, 1], default 0.1
+        Stop a corner search below ``corner_exit * corner_threshold``.
+    open_at_middle : bool, default True
+        Utter the box's middle first (only without a repair and with the central model).
+    home_every : int >= 1 or None, default None
+        Utterances between homing tests, doubling after each failed one; needs ``prior_width``.
+    """
 
     name = "pbr"
 

@@ -30,16 +30,11 @@ values of different nodes live in different subspaces and are not comparable). T
 greedy child of the greedy path is always kept, so the leaves searched with width k
 include the leaf a greedy search reaches: k > 1 finds a prototype at least as near.
 
-Units: distances are Euclidean in the space of the vectors given, and the novelty
-threshold is in the same units; the tree never rescales. The brain
-(``babbler.brain.context``) feeds normalised contexts: the 715 cepstral values and the
-10 vocal-tract parameters are each scaled by one factor so that both blocks carry the
-same total variance and a whole context has an average per-dimension variance of 1
-(total variance 725). There a context's RMS distance from the mean context is
-sqrt(725) ~ 26.9 and two independent contexts are sqrt(2 * 725) ~ 38.1 apart, so the
-default delta = 7.0 (Joshi 2003 §5.2.7) calls two contexts the same when they differ by
-at most 7 / sqrt(725) ~ 0.26 standard deviations per dimension (RMS), about a fifth of
-the distance between unrelated contexts.
+Units: distances are Euclidean in the space of the vectors given, and the novelty threshold
+is in the same units; the tree never rescales. Its default delta = 7.0 is Joshi's (2003,
+§5.2.7); the brain passes its own, :attr:`babbler.brain.brain.BrainConfig.delta` (3.5), in the
+normalised-context units of :mod:`babbler.brain.context`
+(``docs/decisions/context-normalisation.md``).
 
 Cost counters: every result reports ``evaluations``, the number of D-dimensional
 comparisons of x with stored vectors (one per cluster centre of each internal node
