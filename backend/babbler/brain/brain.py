@@ -50,19 +50,25 @@ PROTOTYPE_QUEUE = 3  # the brain's prototype updating queue across contexts (HCG
 class BrainConfig:
     """Settings of one robot's brain.
 
-    Attributes:
-        learner: registry name of the per-context learner (``babbler.learners.names()``);
-            ``"default"`` is the robot's default, :data:`~babbler.brain.babbling.ROBOT_LEARNER`.
-        voice: the robot's voice ("man", "woman", "child").
-        seed: master seed; learners are seeded from it and their context id.
-        delta: IHDR novelty threshold in normalised-context units (see :mod:`.context`).
-            3.5 sits between the spread of one vowel's prompts (≤ 1.8 over renderings with
-            ±1.5 % variation of f0 and formants) and the distance between different vowels'
-            prompts (≥ 5.5), measured on the child robot hearing a man's five vowels.
-        reward_window: seconds after an utterance during which its reward is applied.
-        leaf_cap: IHDR prototypes per leaf.
-        babbling: start each context's learner with the babbling prior around the rest
-            posture (:mod:`.babbling`) when the learner takes one.
+    Attributes
+    ----------
+    learner
+        registry name of the per-context learner (``babbler.learners.names()``);
+        ``"default"`` is the robot's default, :data:`~babbler.brain.babbling.ROBOT_LEARNER`.
+    voice
+        the robot's voice ("man", "woman", "child").
+    seed
+        master seed; learners are seeded from it and their context id.
+    delta
+        IHDR novelty threshold in normalised-context units (see :mod:`.context`); why 3.5:
+        ``docs/decisions/context-normalisation.md``.
+    reward_window
+        seconds after an utterance during which its reward is applied.
+    leaf_cap
+        IHDR prototypes per leaf.
+    babbling
+        start each context's learner with the babbling prior around the rest
+        posture (:mod:`.babbling`) when the learner takes one.
     """
 
     learner: str = "default"
@@ -97,22 +103,37 @@ class TickResult:
     :meth:`Brain.tick` fills the brain's part; the tick loop (:mod:`babbler.brain.session`)
     adds the rest with :func:`dataclasses.replace`.
 
-    Attributes:
-        tick: tick index (0-based).
-        context_id: IHDR prototype id of the context, or None for a listening tick.
-        is_new_context: whether the context was stored as new this tick.
-        utterance_id: id of the utterance spoken, or None when silent.
-        action: (10,) unit-box action uttered, or None.
-        raw_context: (725,) float32 context before normalisation (ear, mouth) — what the log keeps.
-        reason: why the robot was silent ("new context", "own voice", "awaiting reward") or "spoke".
-        time: the loop's clock at the tick (s).
-        audio: (n,) float32 the utterance as rendered, or None (silent, or not rendered in a replay).
-        hl: the action's 10 HL values in physical units (name -> value), or None.
-        prompt: (n,) float32 the teacher's prompt that fills the next second, or None.
-        judgement: what the teacher made of the utterance (a synthetic teacher's
-            :class:`~babbler.teachers.vowel_teachers.Judgement`), or None.
-        rewards: the rewards delivered just before this tick, in order.
-        row: the store's id of the tick's row (None until logged).
+    Attributes
+    ----------
+    tick
+        tick index (0-based).
+    context_id
+        IHDR prototype id of the context, or None for a listening tick.
+    is_new_context
+        whether the context was stored as new this tick.
+    utterance_id
+        id of the utterance spoken, or None when silent.
+    action : (10,)
+        unit-box action uttered, or None.
+    raw_context : (725,) float32
+        context before normalisation (ear, mouth) — what the log keeps.
+    reason
+        why the robot was silent ("new context", "own voice", "awaiting reward") or "spoke".
+    time
+        the loop's clock at the tick (s).
+    audio : (n,) float32
+        the utterance as rendered, or None (silent, or not rendered in a replay).
+    hl
+        the action's 10 HL values in physical units (name -> value), or None.
+    prompt : (n,) float32
+        the teacher's prompt that fills the next second, or None.
+    judgement
+        what the teacher made of the utterance (a synthetic teacher's
+        :class:`~babbler.teachers.vowel_teachers.Judgement`), or None.
+    rewards
+        the rewards delivered just before this tick, in order.
+    row
+        the store's id of the tick's row (None until logged).
     """
 
     tick: int
@@ -398,8 +419,10 @@ _CONFIG_OPTIONAL = frozenset({"babbling"})
 def validate_brain_tree(state: Any) -> None:
     """Check the top-level shape of a brain state (deep checks happen while rebuilding).
 
-    Raises:
-        ValueError: naming the first problem found.
+    Raises
+    ------
+    ValueError
+        naming the first problem found.
     """
     if not isinstance(state, dict):
         raise ValueError("a brain must be a mapping")

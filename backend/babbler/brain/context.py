@@ -35,10 +35,14 @@ _VARIANCE_FLOOR = 1e-12
 class RunningVariance:
     """Welford's running mean and per-dimension variance, seeded by a weighted prior.
 
-    Args:
-        prior_mean: (dim,) the prior's mean.
-        prior_variance: (dim,) the prior's per-dimension variance (>= 0).
-        prior_weight: how many observations the prior counts as (> 0).
+    Parameters
+    ----------
+    prior_mean : (dim,)
+        the prior's mean.
+    prior_variance : (dim,)
+        the prior's per-dimension variance (>= 0).
+    prior_weight
+        how many observations the prior counts as (> 0).
     """
 
     def __init__(self, prior_mean: np.ndarray, prior_variance: np.ndarray, prior_weight: float) -> None:
@@ -81,13 +85,18 @@ class RunningVariance:
 class ContextNormalizer:
     """Builds the 725-D normalised context from an ear vector and a mouth vector.
 
-    Args:
-        ear_prior: (mean (715,), variance (715,)) of ear vectors from calibration; the mean
-            is also the ear block's fixed centre.
-        mouth_prior: (mean (10,), variance (10,)) of mouth vectors (unit-box HL coordinates).
-        prior_weight: observations the priors count as.
-        mouth_center: (10,) the mouth block's fixed centre (the rest posture); defaults to
-            the prior mean.
+    Parameters
+    ----------
+    ear_prior : tuple of two (715,) arrays
+        (mean, variance) of ear vectors from calibration; the mean
+        is also the ear block's fixed centre.
+    mouth_prior : tuple of two (10,) arrays
+        (mean, variance) of mouth vectors (unit-box HL coordinates).
+    prior_weight
+        observations the priors count as.
+    mouth_center : (10,)
+        the mouth block's fixed centre (the rest posture); defaults to
+        the prior mean.
     """
 
     def __init__(

@@ -75,11 +75,16 @@ PACINGS = ("continuous", "turn-taking")
 class Pacing:
     """How ticks follow each other (see the module docstring).
 
-    Attributes:
-        mode: "continuous" or "turn-taking".
-        tick_seconds: seconds between ticks (0.1 to 5; the thesis used 1).
-        turn_timeout: turn-taking only: longest wait for a reward after an utterance (s).
-        realtime: a real clock (sleep until each tick) rather than a virtual one.
+    Attributes
+    ----------
+    mode
+        "continuous" or "turn-taking".
+    tick_seconds
+        seconds between ticks (0.1 to 5; the thesis used 1).
+    turn_timeout
+        turn-taking only: longest wait for a reward after an utterance (s).
+    realtime
+        a real clock (sleep until each tick) rather than a virtual one.
     """
 
     mode: str = "continuous"

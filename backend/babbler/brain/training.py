@@ -77,9 +77,12 @@ def open_session(request: TrainingRequest, store: Store) -> TeachingSession:
 def reopen_session(store: Store, robot_id: int) -> TeachingSession:
     """The robot's newest session, rebuilt from its checkpoint and the events logged after it.
 
-    Raises:
-        ValueError: the robot has no session or no checkpoint to resume from.
-        RuntimeError: the recomputed ticks disagree with the log (the run is not reproducible).
+    Raises
+    ------
+    ValueError
+        the robot has no session or no checkpoint to resume from.
+    RuntimeError
+        the recomputed ticks disagree with the log (the run is not reproducible).
     """
     if not store.list_sessions(robot_id) or store.latest_checkpoint(robot_id) is None:
         raise ValueError(f"robot {robot_id} has no session with a checkpoint to resume")

@@ -16,53 +16,10 @@ and the teacher's label ``r`` shapes the direction by ``Ψ ← Ψ + α·r·(Ψ' 
 step-size rule of §5.1.2 doubles ``δ`` (capped) and restarts EMMP when too many Bads
 have accumulated, so that one spurious Good cannot freeze the search.
 
-Choices where the thesis is silent or ambiguous
------------------------------------------------
-The defaults adopt the resolutions of the project's reference study (learning.md §4,
-"frozen settings", chosen there as the best of ~80 variants on pilot seeds 10000+).
-Pilots re-run on this implementation (ST-1, 0 % error, seeds 10000–10019, 20 runs per
-cell; mean of converged / median / failures) reproduce that study's pattern:
-
-- defaults: d=2 center 33.8 / 31.5 / F2, boundary 38.5 / 45 / F0, random 44.2 / 48.5 / F3;
-  d=5 125 / 110 / F1, 105 / 108 / F0, 110 / 106.5 / F0; d=10 center 269 / >cap / F13
-  (the δ deadlock), boundary 177 / 176 / F0, random 292 / 213 / F0;
-- ``direction="executed"``: the same within noise (d=10 center F12), so the thesis's
-  intended Ψ' is kept;
-- ``move="walk"``: fails, as the study says (d=2 center F14, d=5 center F20, d=10 center
-  and random F20 of 20).
-
-==========================  ===================================================  ==================
-ambiguity                   choice (option)                                      thesis text
-==========================  ===================================================  ==================
-r for Good / None / Bad     +1 / +1 / −1 (``rewards``). None means "improved or   eq. 5.5 uses r
-                            unchanged": the only frequent positive signal.
-does the point move?        ``move="revert"``: accept on Good/None; after a Bad   "Take the action"
-                            the learner utters ``p`` again (one step, its label   (Algorithm, §5.1)
-                            ignored except Good, which is obeyed: the teacher
-                            tightened its bar), so the next attempt is compared
-                            with ``p`` and not with the rejected point.
-                            ``"walk"`` executes every attempt; ``"silent"``
-                            returns to ``p`` without uttering it.
-Ψ normalisation             renormalised after each eq. 5.5 update ("direction   §5.1: "direction
-                            cosines"); initial Ψ a random unit vector.           cosines"
-which Ψ' enters eq. 5.5     the intended Ψ' of eq. 5.4 (``direction=             eq. 5.5
-                            "intended"``); ``"executed"`` uses the direction of
-                            the clipped move instead.
-initial δ                   0.1·√d (``delta0``): larger steps deadlock once the  "Initialize δ"
-                            distance falls under δ/2.
-reduction factor            ×0.5 per Good (``shrink``), matching the teacher's   "reduced"
-                            bar; ×2 on Bad overflow (``grow``), capped at √d
-                            (``delta_max``, the box diagonal).
-Bad threshold               Bads counted since the last Good or restart, more    "exceed the
-                            than 30·d (``bad_threshold``).                       threshold"
-maturity reset              ι ← 0 on Good and on restart (``reset_on_good``).    "restart the EMMP"
-blocked moves               an attempt clipped back onto ``p`` counts as Bad     —
-                            (``blocked_is_bad``); otherwise it stalls in corners
-                            with None = "unchanged".
-no reward (label None)      no information: Ψ, δ, ι and counters unchanged; the   —
-                            learner re-utters ``p`` (revert) so that the next
-                            comparison is again against ``p``.
-==========================  ===================================================  ==================
+The defaults resolve what the thesis leaves open (the rewards for Good / None / Bad, whether the
+point moves after a Bad, the initial δ, the Bad threshold, what a blocked move means) as the
+project's reference study did (its learning.md §4, "frozen settings"); each is an option. The choices, the
+thesis text behind each, and the pilots: ``docs/decisions/dudc-choices.md``.
 """
 
 from __future__ import annotations

@@ -37,15 +37,20 @@ class AmnesicSchedule:
     ``mu(n) = 0`` for ``n <= t1``; ``c * (n - t1) / (t2 - t1)`` for ``t1 < n <= t2``;
     ``c + (n - t2) / r`` for ``n > t2``.
 
-    Parameters:
-        t1: samples (count) before amnesia starts. Default 20 (Weng's lab, LCA/WWN papers).
-        t2: count at which ``mu`` reaches ``c``. Default 200 (same source; Joshi 2003 used
-            2000 for the action micro-clusters, a different object).
-        c: ``mu`` at ``t2``; 2 means the newest sample counts three times. Default 2.
-        r: samples per unit of further growth of ``mu``; the forgetting time constant for
-            very large n. Default 10000. ``math.inf`` stops the growth.
-
     ``AmnesicSchedule.off()`` (``c = 0``, ``r = inf``) gives ``mu = 0``: plain averages.
+
+    Parameters
+    ----------
+    t1
+        samples (count) before amnesia starts. Default 20 (Weng's lab, LCA/WWN papers).
+    t2
+        count at which ``mu`` reaches ``c``. Default 200 (same source; Joshi 2003 used
+        2000 for the action micro-clusters, a different object).
+    c
+        ``mu`` at ``t2``; 2 means the newest sample counts three times. Default 2.
+    r
+        samples per unit of further growth of ``mu``; the forgetting time constant for
+        very large n. Default 10000. ``math.inf`` stops the growth.
     """
 
     t1: float = 20.0

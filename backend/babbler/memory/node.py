@@ -42,22 +42,38 @@ from .subspace import discriminant_basis, weighted_centre
 class InternalNode:
     """A routing node with ``m`` clusters (see the module docstring).
 
-    Attributes:
-        children: list of the m children's node ids (a list: indexed on every query).
-        counts: (m,) int64 samples averaged into each centre (``n_i``).
-        cov_counts: (m,) int64 samples that informed each covariance (NSPP of ``Gamma_i``).
-        rows: (m + m d + d, D) float64 ``[c_i; A_i M^T; M^T]`` stacked.
-        centres: (m, D) float64 the amnesic centres ``c_i`` (a view of ``rows[:m]``).
-        centre_sq_norms: (m,) float64 ``|c_i|^2``.
-        frame_mean: (D,) float64 ``c_bar`` at the last refresh.
-        projected_mean: (d,) float64 ``M^T c_bar``.
-        z_centres: (m, d) float64 ``zbar_i`` in the current frame.
-        covariances: (m, d, d) float64 ``Gamma_i`` in the current frame.
-        whiteners: (m, d, d) float64 ``A_i`` from the last refresh.
-        half_logdets: (m,) float64 ``h_i`` from the last refresh.
-        offsets: (m d,) float64 ``g_i = A_i (M^T c_bar + zbar_i)`` stacked, from the last refresh.
-        absorbed: samples absorbed since the node was spawned.
-        updates_since_refresh: samples absorbed since the frame was last refreshed.
+    Attributes
+    ----------
+    children
+        list of the m children's node ids (a list: indexed on every query).
+    counts : (m,) int64
+        samples averaged into each centre (``n_i``).
+    cov_counts : (m,) int64
+        samples that informed each covariance (NSPP of ``Gamma_i``).
+    rows : (m + m d + d, D) float64
+        ``[c_i; A_i M^T; M^T]`` stacked.
+    centres : (m, D) float64
+        the amnesic centres ``c_i`` (a view of ``rows[:m]``).
+    centre_sq_norms : (m,) float64
+        ``|c_i|^2``.
+    frame_mean : (D,) float64
+        ``c_bar`` at the last refresh.
+    projected_mean : (d,) float64
+        ``M^T c_bar``.
+    z_centres : (m, d) float64
+        ``zbar_i`` in the current frame.
+    covariances : (m, d, d) float64
+        ``Gamma_i`` in the current frame.
+    whiteners : (m, d, d) float64
+        ``A_i`` from the last refresh.
+    half_logdets : (m,) float64
+        ``h_i`` from the last refresh.
+    offsets : (m d,) float64
+        ``g_i = A_i (M^T c_bar + zbar_i)`` stacked, from the last refresh.
+    absorbed
+        samples absorbed since the node was spawned.
+    updates_since_refresh
+        samples absorbed since the frame was last refreshed.
     """
 
     __slots__ = (
@@ -143,18 +159,25 @@ class InternalNode:
     ) -> InternalNode:
         """A fresh node whose clusters summarise groups of prototypes (at a spawn).
 
-        Args:
-            vectors: (p, D) float64 prototypes.
-            weights: (p,) int64 their counts (>= 1).
-            labels: (p,) int64 group of each prototype, every value in ``0..m-1`` used.
-            children: the m child node ids, one per group.
-            reliable_nspp: ``n_s`` of the SDNLL.
-            euclidean: start with zero covariances that count no samples, so that the node
-                routes by plain distance to the centres until it has seen samples.
-
         The centres are count-weighted means and ``n_i`` the summed counts (docs ihdr.md
         §2.7); ``Gamma_i`` is the count-weighted covariance of the group's projected
         prototypes, informed by as many samples as the group has prototypes.
+
+        Parameters
+        ----------
+        vectors : (p, D) float64
+            prototypes.
+        weights : (p,) int64
+            their counts (>= 1).
+        labels : (p,) int64
+            group of each prototype, every value in ``0..m-1`` used.
+        children
+            the m child node ids, one per group.
+        reliable_nspp
+            ``n_s`` of the SDNLL.
+        euclidean
+            start with zero covariances that count no samples, so that the node
+            routes by plain distance to the centres until it has seen samples.
         """
         n_clusters = len(children)
         w = weights.astype(np.float64)
@@ -210,10 +233,16 @@ class InternalNode:
     def scores(self, x: np.ndarray, xx: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Score a sample against every cluster.
 
-        Args:
-            x: (D,) float64 sample. xx: ``x @ x``.
+        Parameters
+        ----------
+        x : (D,) float64
+            sample.
+        xx : float
+            ``x @ x``.
 
-        Returns:
+        Returns
+        -------
+        tuple
             ``(centre_d2, nll, products)``: (m,) squared full-space distances to the
             centres, (m,) SDNLL values, and the raw ``rows @ x`` (reused by :meth:`absorb`).
         """
@@ -264,16 +293,18 @@ class InternalNode:
     ) -> tuple[int, np.ndarray, np.ndarray]:
         """Update the node with sample ``x`` (D,) float64, then route it.
 
-        Returns:
-            ``(cluster, centre_d2, nll)``: the cluster x descends into and the scores it
-            was routed with (``centre_d2`` from before the update; see :meth:`scores`).
-
         The sample joins the cluster with the nearest centre (Euclidean in the full space:
         with X = Y this is the paper's y-cluster membership, docs ihdr.md §2.3), whose
         centre, subspace mean and covariance take an amnesic step. Routing afterwards uses
         the router, which changes only when this update triggers a refresh, so a query for
         ``x`` right after follows the same path. A node that has absorbed ``freeze_after``
         samples only routes.
+
+        Returns
+        -------
+        tuple
+            ``(cluster, centre_d2, nll)``: the cluster x descends into and the scores it
+            was routed with (``centre_d2`` from before the update; see :meth:`scores`).
         """
         centre_d2, nll, products = self.scores(x, xx)
         if self.absorbed >= freeze_after:
@@ -343,11 +374,16 @@ class InternalNode:
 class Leaf:
     """Prototypes in one float32 array, grown by doubling up to ``max_rows``.
 
-    Attributes:
-        vectors: (allocated, D) float32; rows ``[:size]`` are the prototypes.
-        sq_norms: (allocated,) float32 ``|p|^2`` of each row (see :func:`squared_norm`).
-        ids: (allocated,) int64 prototype id of each row.
-        size: number of prototypes held.
+    Attributes
+    ----------
+    vectors : (allocated, D) float32
+        rows ``[:size]`` are the prototypes.
+    sq_norms : (allocated,) float32
+        ``|p|^2`` of each row (see :func:`squared_norm`).
+    ids : (allocated,) int64
+        prototype id of each row.
+    size
+        number of prototypes held.
     """
 
     __slots__ = ("vectors", "sq_norms", "ids", "size", "max_rows", "_products")

@@ -44,13 +44,19 @@ RELATIVE_RIDGE = 1e-9
 def blend_weights(cov_counts: np.ndarray, dim: int, reliable_nspp: float) -> np.ndarray:
     """The SDNLL blend weights of each cluster of a node.
 
-    Args:
-        cov_counts: (m,) samples that informed each cluster's covariance (``n_i``).
-        dim: subspace dimension d >= 1.
-        reliable_nspp: ``n_s``, the NSPP at which an estimate counts as reliable.
+    Parameters
+    ----------
+    cov_counts : (m,)
+        samples that informed each cluster's covariance (``n_i``).
+    dim
+        subspace dimension d >= 1.
+    reliable_nspp
+        ``n_s``, the NSPP at which an estimate counts as reliable.
 
-    Returns:
-        (m, 3) float64: columns ``w_e, w_m, w_g``; every row sums to 1.
+    Returns
+    -------
+    (m, 3) float64
+        Columns ``w_e, w_m, w_g``; every row sums to 1.
     """
     counts = np.asarray(cov_counts, dtype=np.float64)
     total = counts.sum()
@@ -74,13 +80,19 @@ def routing_covariances(
 ) -> np.ndarray:
     """The SDNLL matrices ``W_i`` of a node.
 
-    Args:
-        covariances: (m, d, d) the clusters' ``Gamma_i`` in the node subspace, d >= 1.
-        cov_counts: (m,) their sample counts ``n_i``.
-        reliable_nspp: ``n_s``.
+    Parameters
+    ----------
+    covariances : (m, d, d)
+        the clusters' ``Gamma_i`` in the node subspace, d >= 1.
+    cov_counts : (m,)
+        their sample counts ``n_i``.
+    reliable_nspp
+        ``n_s``.
 
-    Returns:
-        (m, d, d) float64, symmetric positive definite.
+    Returns
+    -------
+    (m, d, d) float64
+        Symmetric positive definite.
     """
     n_clusters, dim, _ = covariances.shape
     counts = np.asarray(cov_counts, dtype=np.float64)

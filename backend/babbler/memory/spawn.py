@@ -39,14 +39,21 @@ def weighted_kmeans(
 ) -> np.ndarray:
     """Weighted k-means with k-means++ seeding.
 
-    Args:
-        vectors: (p, D) float64 points.
-        weights: (p,) positive weights (prototype counts).
-        k: number of groups wanted (at most p are made).
-        rng: source of the seeding draws.
+    Parameters
+    ----------
+    vectors : (p, D) float64
+        points.
+    weights : (p,)
+        positive weights (prototype counts).
+    k
+        number of groups wanted (at most p are made).
+    rng
+        source of the seeding draws.
 
-    Returns:
-        (p,) int64 labels ``0..g-1`` with every label used, ``g <= k``; groups are numbered
+    Returns
+    -------
+    (p,) int64
+        labels ``0..g-1`` with every label used, ``g <= k``; groups are numbered
         in order of their first member.
     """
     p = len(vectors)
@@ -111,15 +118,24 @@ def split_prototypes(
 ) -> Split | None:
     """Split prototypes into a new node and the cluster of each, or ``None`` if impossible.
 
-    Args:
-        vectors: (p, D) float64 prototypes (float32 values widened).
-        weights: (p,) int64 their counts.
-        n_clusters: q, the most clusters the node may have.
-        child_ids: q node ids to give the children (the first m are used).
-        reliable_nspp: ``n_s`` of the SDNLL.
-        rng: seeding draws of the k-means.
+    Parameters
+    ----------
+    vectors : (p, D) float64
+        prototypes (float32 values widened).
+    weights : (p,) int64
+        their counts.
+    n_clusters
+        q, the most clusters the node may have.
+    child_ids
+        q node ids to give the children (the first m are used).
+    reliable_nspp
+        ``n_s`` of the SDNLL.
+    rng
+        seeding draws of the k-means.
 
-    Returns:
+    Returns
+    -------
+    Split
         A :class:`Split` with at least two non-empty clusters, every cluster non-empty,
         and ``node.route(vectors[j]) == labels[j]`` for every j; ``None`` when the
         prototypes cannot be separated (all identical).

@@ -36,14 +36,20 @@ def discriminant_basis(
 ) -> np.ndarray:
     """Orthonormal basis of the span of the rows of ``scatter``.
 
-    Args:
-        scatter: (m, D) float64, the scatter vectors ``s_i = c_i - c_bar`` as rows.
-        max_rank: at most this many columns (``m - 1`` for scatter around a weighted mean,
-            whose last residual is rounding noise). Default ``m``.
-        tolerance: relative residual below which a vector is treated as dependent.
+    Parameters
+    ----------
+    scatter : (m, D) float64
+        the scatter vectors ``s_i = c_i - c_bar`` as rows.
+    max_rank
+        at most this many columns (``m - 1`` for scatter around a weighted mean,
+        whose last residual is rounding noise). Default ``m``.
+    tolerance
+        relative residual below which a vector is treated as dependent.
 
-    Returns:
-        (D, d) float64 with orthonormal columns, ``0 <= d <= min(max_rank, D)``.
+    Returns
+    -------
+    (D, d) float64
+        with orthonormal columns, ``0 <= d <= min(max_rank, D)``.
     """
     if max_rank is None:
         max_rank = scatter.shape[0]

@@ -90,12 +90,17 @@ FILE_VERSION = 1
 class Update:
     """What :meth:`IHDRTree.update` did.
 
-    Attributes:
-        prototype_id: the prototype x was merged into, or the new one.
-        is_new: x was farther than the novelty threshold from every prototype found.
-        distance: distance from x to the nearest prototype found *before* the update
-            (``inf`` for the first sample), in input units.
-        evaluations: D-dimensional comparisons spent (see the module docstring).
+    Attributes
+    ----------
+    prototype_id
+        the prototype x was merged into, or the new one.
+    is_new
+        x was farther than the novelty threshold from every prototype found.
+    distance
+        distance from x to the nearest prototype found *before* the update
+        (``inf`` for the first sample), in input units.
+    evaluations
+        D-dimensional comparisons spent (see the module docstring).
     """
 
     prototype_id: int
@@ -108,11 +113,16 @@ class Update:
 class Retrieval:
     """What :meth:`IHDRTree.retrieve` found.
 
-    Attributes:
-        prototype_id: the nearest prototype among the leaves searched.
-        distance: its Euclidean distance to the query, in input units.
-        state: its state slot (the object itself, not a copy).
-        evaluations: D-dimensional comparisons spent.
+    Attributes
+    ----------
+    prototype_id
+        the nearest prototype among the leaves searched.
+    distance
+        its Euclidean distance to the query, in input units.
+    state
+        its state slot (the object itself, not a copy).
+    evaluations
+        D-dimensional comparisons spent.
     """
 
     prototype_id: int
@@ -132,27 +142,40 @@ class NodeCounts:
 class IHDRTree:
     """Incremental hierarchical discriminant regression tree over contexts of ``dim`` values.
 
-    Parameters:
-        dim: D, the length of every context vector.
-        n_clusters: q, the most clusters (children) of an internal node, >= 2.
-        leaf_capacity: the most prototypes of a leaf before it spawns, >= n_clusters.
-        novelty_threshold: delta >= 0; a context farther than delta from every prototype
-            found is new. Units: those of the vectors (see the module docstring).
-        search_width: default k of :meth:`update` and :meth:`retrieve`, >= 1.
-        refresh_interval: node updates between refreshes of a node's subspace and SDNLL
-            factors, >= 1.
-        freeze_after: samples an internal node absorbs (amnesic updates of its clusters)
-            before it freezes, >= 0; 0 freezes nodes at their spawn.
-        reliable_nspp: n_s of the SDNLL blend (:mod:`.sdnll`), > 0.
-        amnesia: the amnesic schedule of every mean and covariance.
-        seed: seeds the k-means of every spawn (spawn i draws from ``(seed, i)``).
-
-    Attributes:
-        params: the parameters above as a dict.
-
     Prototype ids are 0, 1, 2, ... in order of creation; an id never changes, not at a
     spawn and not across :meth:`save` / :meth:`load`. The tree is deterministic: the
     same parameters and stream give the same tree, bit for bit.
+
+    Parameters
+    ----------
+    dim
+        D, the length of every context vector.
+    n_clusters
+        q, the most clusters (children) of an internal node, >= 2.
+    leaf_capacity
+        the most prototypes of a leaf before it spawns, >= n_clusters.
+    novelty_threshold
+        delta >= 0; a context farther than delta from every prototype
+        found is new. Units: those of the vectors (see the module docstring).
+    search_width
+        default k of :meth:`update` and :meth:`retrieve`, >= 1.
+    refresh_interval
+        node updates between refreshes of a node's subspace and SDNLL
+        factors, >= 1.
+    freeze_after
+        samples an internal node absorbs (amnesic updates of its clusters)
+        before it freezes, >= 0; 0 freezes nodes at their spawn.
+    reliable_nspp
+        n_s of the SDNLL blend (:mod:`.sdnll`), > 0.
+    amnesia
+        the amnesic schedule of every mean and covariance.
+    seed
+        seeds the k-means of every spawn (spawn i draws from ``(seed, i)``).
+
+    Attributes
+    ----------
+    params
+        the parameters above as a dict.
     """
 
     def __init__(
@@ -212,11 +235,16 @@ class IHDRTree:
     def update(self, x: np.ndarray, *, k: int | None = None) -> Update:
         """Learn one context.
 
-        Args:
-            x: (D,) finite context (any real dtype).
-            k: search width for the nearest prototype (default ``search_width``).
+        Parameters
+        ----------
+        x : (D,)
+            finite context (any real dtype).
+        k
+            search width for the nearest prototype (default ``search_width``).
 
-        Returns:
+        Returns
+        -------
+        Update
             An :class:`Update`. When ``is_new``, the new prototype's state is ``None``.
         """
         x64, x32, xx = self._prepare(x)
@@ -255,8 +283,10 @@ class IHDRTree:
     def retrieve(self, x: np.ndarray, k: int | None = None) -> Retrieval:
         """The nearest stored prototype to context ``x`` (D,) found with search width ``k``.
 
-        Raises:
-            LookupError: if the tree holds no prototype yet.
+        Raises
+        ------
+        LookupError
+            if the tree holds no prototype yet.
         """
         x64, x32, xx = self._prepare(x)
         k = self._width(k)
@@ -337,8 +367,10 @@ class IHDRTree:
     def from_state_dict(cls, state: Any) -> IHDRTree:
         """Rebuild a tree from :meth:`state_dict` output, validating everything.
 
-        Raises:
-            babbler.serialization.UnsafeFileError: (a ``ValueError``) naming the problem.
+        Raises
+        ------
+        babbler.serialization.UnsafeFileError
+            (a ``ValueError``) naming the problem.
         """
         from .persistence import decode
 
@@ -352,8 +384,10 @@ class IHDRTree:
     def load(cls, path: str | Path) -> IHDRTree:
         """Read a tree written by :meth:`save`.
 
-        Raises:
-            babbler.serialization.UnsafeFileError: for a corrupt, hostile or foreign file.
+        Raises
+        ------
+        babbler.serialization.UnsafeFileError
+            for a corrupt, hostile or foreign file.
         """
         tree, _ = serialization.load(path, kind=FILE_KIND, versions=[FILE_VERSION])
         return cls.from_state_dict(tree)

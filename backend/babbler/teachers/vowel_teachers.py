@@ -64,19 +64,27 @@ class Prompt:
 class Judgement:
     """A teacher's reaction to one utterance.
 
-    Attributes:
-        vowel: the vowel the teacher wanted.
-        label: the spoken label ("good"/"none"/"bad") or None (abstained).
-        true_label: what an exact judge would say.
-        delay: seconds after the end of the utterance at which the label arrives.
-        hl_distance: distance in the unit HL box to the vowel's target (the harness's
-            convergence measure; the listening teacher does not use it).
-        judged_distance: the distance the teacher judged by (its own metric).
-        converged: the ST-1 criterion on the teacher's own distance, ``judged_distance <= D0 / 20``
-            with ``D0`` the rest posture's distance in that metric. For stage 1 and 2 that is the
-            unit-HL distance; for the listening teacher the cepstral one, since an ear cannot
-            tell HL settings that sound alike (at the target a 0.05 change of ps or al moves
-            the cepstral distance by less than the renderings' own noise, 0.2-0.3).
+    Attributes
+    ----------
+    vowel
+        the vowel the teacher wanted.
+    label
+        the spoken label ("good"/"none"/"bad") or None (abstained).
+    true_label
+        what an exact judge would say.
+    delay
+        seconds after the end of the utterance at which the label arrives.
+    hl_distance
+        distance in the unit HL box to the vowel's target (the harness's
+        convergence measure; the listening teacher does not use it).
+    judged_distance
+        the distance the teacher judged by (its own metric).
+    converged
+        the ST-1 criterion on the teacher's own distance, ``judged_distance <= D0 / 20``
+        with ``D0`` the rest posture's distance in that metric. For stage 1 and 2 that is the
+        unit-HL distance; for the listening teacher the cepstral one, since an ear cannot
+        tell HL settings that sound alike (at the target a 0.05 change of ps or al moves
+        the cepstral distance by less than the renderings' own noise, 0.2-0.3).
     """
 
     vowel: str
@@ -97,13 +105,20 @@ def _check_rate(name: str, value: float) -> float:
 class Teacher(ABC):
     """Shared machinery: vowel rotation, per-vowel judges, the noisy channel, HL distances.
 
-    Args:
-        body: the robot's body (its voice defines the targets in the unit HL box).
-        vowels: the vowels to teach, e.g. ``("a", "e")``.
-        seed: seeds the prompts' variations and the channel.
-        error: probability of a wrong label.
-        abstain: probability of no label.
-        delay: seconds between the end of an utterance and its reward (>= 0).
+    Parameters
+    ----------
+    body
+        the robot's body (its voice defines the targets in the unit HL box).
+    vowels
+        the vowels to teach, e.g. ``("a", "e")``.
+    seed
+        seeds the prompts' variations and the channel.
+    error
+        probability of a wrong label.
+    abstain
+        probability of no label.
+    delay
+        seconds between the end of an utterance and its reward (>= 0).
     """
 
     name = ""
@@ -251,9 +266,12 @@ class Stage1Teacher(Teacher):
 class Stage2Teacher(Teacher):
     """Ear on: prompts in another voice with small variations; rewards by unit-HL distance (stage 2).
 
-    Args:
-        prompt_voice: the teacher's voice; by default a different voice from the robot's.
-        variation: relative size of the per-prompt variations of f0 and formants (0.02 = ±2 %).
+    Parameters
+    ----------
+    prompt_voice
+        the teacher's voice; by default a different voice from the robot's.
+    variation
+        relative size of the per-prompt variations of f0 and formants (0.02 = ±2 %).
     """
 
     name = "stage2"
