@@ -32,17 +32,12 @@ The JSON it prints (the first ``--warmup`` seconds are left out of the timings):
   robots' bounded buffers and the malloc arenas settle), ``rss_end_mb`` at the end, ``rss_max_mb``;
   ``rss_growth_mb_per_min``: the least-squares slope of the samples after the memory warm-up, and
   ``memory_flat``: whether that slope is at most :data:`FLAT_MB_PER_MIN` (1 MiB a minute: a
-  server creeping that fast would take a whole school day to grow by a third of its size; the
-  creep this bench found and removed was 3-4 MiB a minute). "Flat after warm-up" means
-  ``memory_flat``, measured over twenty minutes (``--seconds 1200``). With thirty robots the
-  warm-up itself takes about a quarter of an hour: each context's learner keeps its episode
-  (at most ``max_history`` = 600 utterances) and a step-function posterior (at most 256
-  segments a coordinate), which fill with answers, and the allocator's high-water mark
-  follows. Measured (December 2026, 2 cores): RSS 194 MiB after 1 min, 208 after 8, a peak of
-  214 at 16, 211 at 20 — a slope of 0.78 MiB/min from minute 1 and none over the last seven.
-  Of Python's allocations traced (``tracemalloc``) from minute 1 and still alive two minutes
-  later, 16 of 18 MiB were the microphone and resampler buffers (bounded per robot). A 60 s
-  run has less than a minute of samples after the memory warm-up: it still reports the slope;
+  server creeping that fast would take a whole school day to grow by a third of its size).
+  "Flat after warm-up" means ``memory_flat`` over twenty minutes (``--seconds 1200``); with thirty
+  robots the warm-up itself takes about a quarter of an hour, as each context's learner fills its
+  bounded episode and posterior. The last such run: ``results/serve_30_clients_1200s.json``; how the
+  warm-up was measured and the creep found: ``docs/decisions/serve-memory-warmup.md``. A 60 s run
+  has less than a minute of samples after the memory warm-up: it still reports the slope;
 - ``server_cpu_percent``: the server process's CPU time (user + system, /proc/PID/stat) over
   the measured part, per wall second (100 = one core); ``loadavg_1m``: the machine's load
   when the run started (other work on the machine slows every tick).
