@@ -28,6 +28,7 @@ tri-state labels alone. One round is exactly::
 
 from __future__ import annotations
 
+import inspect
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from typing import Any
@@ -37,6 +38,17 @@ import numpy as np
 Label = str | None
 LABELS: tuple[str, ...] = ("good", "none", "bad")
 Repair = Callable[[np.ndarray], np.ndarray]
+
+
+_BASE_PARAMETERS = ("self", "dim", "start", "seed", "repair")
+
+
+def constructor_options(cls: type) -> dict[str, inspect.Parameter]:
+    """The keyword options of ``cls``'s constructor (every parameter after ``repair``), by name, in order."""
+    parameters = inspect.signature(cls.__init__).parameters
+    return {name: parameter for name, parameter in parameters.items()
+            if name not in _BASE_PARAMETERS and parameter.kind in (parameter.KEYWORD_ONLY,
+                                                                   parameter.POSITIONAL_OR_KEYWORD)}
 
 
 class ProtocolError(RuntimeError):
@@ -134,8 +146,14 @@ class Learner(ABC):
         self._load_state(state["learner"])
 
     def options(self) -> dict[str, Any]:
-        """The constructor keyword options (plain values) needed to rebuild this learner."""
-        return {}
+        """The constructor keyword options (plain values) needed to rebuild this learner.
+
+        By default each option of the constructor's signature (:func:`constructor_options`) is read
+        from the attribute of the same name, tuples as lists; a learner that keeps an option under
+        another name or in another form overrides this.
+        """
+        values = {name: getattr(self, name) for name in constructor_options(type(self))}
+        return {name: list(value) if isinstance(value, tuple) else value for name, value in values.items()}
 
     @abstractmethod
     def _propose(self) -> np.ndarray:

@@ -38,13 +38,12 @@ import numpy as np
 
 from babbler import learners
 from babbler.learners.abilities import ABILITIES, CrossContextQueue
-from babbler.learners.base import LABELS, Label, Learner, ProtocolError
+from babbler.learners.base import LABELS, Label, Learner, ProtocolError, constructor_options
 from babbler.serialization import dumps, loads
 
 __all__ = ["CHECKS", "LearnerCheckError", "bad_values", "check_learner", "options_of"]
 
 CHECKS = ("call_order", "determinism", "round_trip", "repair", "bad_options", "options", "abilities")
-_BASE_PARAMETERS = ("self", "dim", "start", "seed", "repair")
 _STEPS = 24  # rounds per scripted episode (enough for every label and for the seeds to diverge)
 
 
@@ -58,10 +57,7 @@ def _fail(check: str, message: str) -> None:
 
 def options_of(cls: type[Learner]) -> dict[str, inspect.Parameter]:
     """The constructor's own keyword options of ``cls`` (every parameter after ``repair``), by name."""
-    parameters = inspect.signature(cls.__init__).parameters
-    return {name: parameter for name, parameter in parameters.items()
-            if name not in _BASE_PARAMETERS and parameter.kind in (parameter.KEYWORD_ONLY,
-                                                                   parameter.POSITIONAL_OR_KEYWORD)}
+    return constructor_options(cls)
 
 
 def bad_values(parameter: inspect.Parameter) -> tuple[Any, ...]:
@@ -248,7 +244,10 @@ def _check_bad_options(harness: _Harness) -> None:
 
 def _check_options(harness: _Harness) -> None:
     expected = set(options_of(harness.cls))
-    options = harness.make().options()
+    try:
+        options = harness.make().options()
+    except Exception as error:  # noqa: BLE001 - any failure of options() breaks the rule
+        _fail("options", f"options() failed ({type(error).__name__}: {error})")
     if set(options) != expected:
         missing, extra = sorted(expected - set(options)), sorted(set(options) - expected)
         _fail("options", f"options() lacks {missing} and has extra {extra} against the constructor")

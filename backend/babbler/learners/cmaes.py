@@ -71,9 +71,6 @@ class CMAES(Learner):
         self.popsize = int(popsize)
         self._reset()
 
-    def options(self) -> dict[str, Any]:
-        return {"sigma0": self.sigma0, "popsize": self.popsize}
-
     def _randn(self, rows: int, columns: int) -> np.ndarray:
         return self._rng.standard_normal((rows, columns))
 

@@ -232,13 +232,8 @@ class DUDC(Learner):
 
     # -- options and state -------------------------------------------------------------------
     def options(self) -> dict[str, Any]:
-        return {
-            "alpha": self.alpha, "delta0": self.delta0, "delta_max": self.delta_max, "shrink": self.shrink,
-            "grow": self.grow, "bad_threshold": self.bad_threshold,
-            "rewards": [self.rewards["good"], self.rewards["none"], self.rewards["bad"]],
-            "maturity_scale": self.maturity_scale, "move": self.move, "direction": self.direction,
-            "reset_on_good": self.reset_on_good, "blocked_is_bad": self.blocked_is_bad,
-        }
+        """The constructor's options (the base class's), with ``rewards`` as the list (good, none, bad)."""
+        return {**super().options(), "rewards": [self.rewards["good"], self.rewards["none"], self.rewards["bad"]]}
 
     def _state(self) -> dict[str, Any]:
         return {

@@ -359,17 +359,8 @@ class HCGS(Learner, CrossContextQueue):
         return self._best_cache[1].copy()
 
     def options(self) -> dict[str, Any]:
-        return {
-            "clusters": self.clusters, "neighbours": self.neighbours, "kernel_factor": self.kernel_factor,
-            "threshold": self.threshold, "n1": self.n1, "n2": self.n2, "m": self.m, "alpha": self.alpha,
-            "gamma": self.gamma, "queue": self.queue,
-            "rewards": [self.rewards["good"], self.rewards["none"], self.rewards["bad"]],
-            "temperature": self.temperature, "min_clusters": self.min_clusters,
-            "cg_iterations": self.cg_iterations, "line_iterations": self.line_iterations,
-            "reorganise": self.reorganise, "reorganise_every": self.reorganise_every, "shrink": self.shrink,
-            "radius0": self.radius0, "follow": self.follow, "recycle": self.recycle,
-            "bad_threshold": self.bad_threshold,
-        }
+        """The constructor's options (the base class's), with ``rewards`` as the list (good, none, bad)."""
+        return {**super().options(), "rewards": [self.rewards["good"], self.rewards["none"], self.rewards["bad"]]}
 
     def _state(self) -> dict[str, Any]:
         return {

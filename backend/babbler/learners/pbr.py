@@ -171,17 +171,6 @@ class PBRLearner(Learner):
         self.homing = None if self.home_every is None else \
             HomingTest(self.start, np.asarray(self.prior_width), self.home_every)
 
-    def options(self) -> dict[str, Any]:
-        return {"errors": list(self.errors), "error_prior": list(self.error_prior), "face_atom": self.face_atom,
-                "model_prior": list(self.model_prior), "central_window": self.central_window,
-                "central_mass": self.central_mass, "probe_threshold": self.probe_threshold,
-                "min_step": self.min_step, "step_gain": self.step_gain, "draws_per_error": self.draws_per_error,
-                "refresh_every": self.refresh_every, "gate": self.gate, "max_history": self.max_history,
-                "prior_width": None if self.prior_width is None else list(self.prior_width),
-                "prior_mass": self.prior_mass, "corner_threshold": self.corner_threshold,
-                "corner_exit": self.corner_exit, "home_every": self.home_every,
-                "open_at_middle": self.open_at_middle}
-
     # --- beliefs -----------------------------------------------------------------------------
 
     def _refresh(self) -> Belief:
