@@ -76,7 +76,7 @@ def bad_values(parameter: inspect.Parameter) -> tuple[Any, ...]:
         values.append(math.nan)
     elif isinstance(default, (tuple, list)) and all(isinstance(v, (int, float)) for v in default):
         values.append(type(default)(math.nan for _ in default))
-    return values if default is not inspect.Parameter.empty else ["no such value"]
+    return tuple(values) if default is not inspect.Parameter.empty else ("no such value",)
 
 
 def _repair(x: np.ndarray) -> np.ndarray:
