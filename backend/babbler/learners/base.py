@@ -28,6 +28,7 @@ tri-state labels alone. One round is exactly::
 
 from __future__ import annotations
 
+import inspect
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from typing import Any
@@ -39,6 +40,17 @@ LABELS: tuple[str, ...] = ("good", "none", "bad")
 Repair = Callable[[np.ndarray], np.ndarray]
 
 
+_BASE_PARAMETERS = ("self", "dim", "start", "seed", "repair")
+
+
+def constructor_options(cls: type) -> dict[str, inspect.Parameter]:
+    """The keyword options of ``cls``'s constructor (every parameter after ``repair``), by name, in order."""
+    parameters = inspect.signature(cls.__init__).parameters
+    return {name: parameter for name, parameter in parameters.items()
+            if name not in _BASE_PARAMETERS and parameter.kind in (parameter.KEYWORD_ONLY,
+                                                                   parameter.POSITIONAL_OR_KEYWORD)}
+
+
 class ProtocolError(RuntimeError):
     """``propose``/``feedback`` called out of order, or an unknown label."""
 
@@ -48,6 +60,13 @@ def check_label(label: Label) -> Label:
     if label is not None and label not in LABELS:
         raise ProtocolError(f"label must be one of {LABELS} or None, got {label!r}")
     return label
+
+
+def check_flag(name: str, value: Any) -> bool:
+    """Validate a true/false option ``name``; returns it as bool or raises ValueError."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be true or false, got {value!r}")
+    return bool(value)
 
 
 def clip_to_box(x: np.ndarray, repair: Repair | None) -> np.ndarray:
@@ -127,8 +146,14 @@ class Learner(ABC):
         self._load_state(state["learner"])
 
     def options(self) -> dict[str, Any]:
-        """The constructor keyword options (plain values) needed to rebuild this learner."""
-        return {}
+        """The constructor keyword options (plain values) needed to rebuild this learner.
+
+        By default each option of the constructor's signature (:func:`constructor_options`) is read
+        from the attribute of the same name, tuples as lists; a learner that keeps an option under
+        another name or in another form overrides this.
+        """
+        values = {name: getattr(self, name) for name in constructor_options(type(self))}
+        return {name: list(value) if isinstance(value, tuple) else value for name, value in values.items()}
 
     @abstractmethod
     def _propose(self) -> np.ndarray:
