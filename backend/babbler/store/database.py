@@ -182,7 +182,7 @@ class SqlStore:
 
     def count_robots(self) -> int:
         """How many robots there are (no robot's row is read)."""
-        return int(self._read("SELECT COUNT(*) FROM robots")[0][0])
+        return int(self._read("SELECT COUNT(*) AS n FROM robots")[0]["n"])
 
     def delete_robot(self, robot_id: int) -> None:
         """Delete a robot with its sessions, utterances, rewards and checkpoints; raises :class:`NotFoundError`."""

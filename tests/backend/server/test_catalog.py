@@ -7,6 +7,7 @@ import json
 from fastapi.testclient import TestClient
 
 from babbler import learners
+from babbler.brain.babbling import ROBOT_LEARNER
 from babbler.mouth.voices import VOICE_NAMES
 from babbler.mouth.vowels import VOWEL_KEYS, get_vowel
 from babbler.paths import SHARED_DIR
@@ -24,7 +25,7 @@ def test_the_catalog_is_the_registries(tmp_path) -> None:
         access = client.get("/api/access").json()
     assert answer.status_code == 200
     catalog = answer.json()
-    assert catalog["learners"] == list(learners.names()) and catalog["learners"][0] == "default"
+    assert sorted(catalog["learners"]) == sorted(learners.names()) and catalog["learners"][0] == ROBOT_LEARNER
     assert catalog["teachers"] == list(TEACHER_MODES) == ["human", "stage2", "listening"]
     assert catalog["voices"] == list(VOICE_NAMES)
     assert [v["key"] for v in catalog["vowels"]] == list(VOWEL_KEYS)

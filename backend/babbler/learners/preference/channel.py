@@ -53,7 +53,15 @@ class LabelChannel:
         counts = self.prior.copy()
         for column in range(3):
             counts[:, column] += bins[labels == column].sum(axis=0)
-        self.table = counts / counts.sum(axis=1, keepdims=True)
+        table = counts / counts.sum(axis=1, keepdims=True)
+        if table[0, 0] < table[2, 0] or table[0, 2] > table[2, 2]:
+            # EM can settle with Good meaning "farther" (label switching) after a few early slips.
+            # The one thing assumed of a teacher forbids it: pool the two rows, so that until the
+            # answers say otherwise Good and Bad tell nothing about the side, rather than the opposite.
+            pooled = counts[0] + counts[2]
+            counts[0] = counts[2] = pooled / 2.0
+            table = counts / counts.sum(axis=1, keepdims=True)
+        self.table = table
 
     def information(self, bins: np.ndarray) -> np.ndarray:
         """Mutual information (bits) between a label and the bin, for bin probabilities ``bins`` (..., 3)."""

@@ -88,7 +88,9 @@ class PreferenceLearner(Learner):
         lever = (self.previous - mean) @ directions.T
         reflections = self.previous - 2.0 * lever[:, None] * directions
         draws = post.points[self.rng.choice(len(post.points), size=self.n_candidates, p=post.weights)]
-        radius = self.trust * max(post.spread(), 1e-12)
+        # Never narrower than twice the teacher's tie width as the posterior sees it: a smaller
+        # move would be "about the same" to the teacher whatever the target, and tell nothing.
+        radius = max(self.trust * post.spread(), 2.0 * post.tie_width())
         offsets = np.vstack([reflections, draws]) - mean
         norms = np.linalg.norm(offsets, axis=1, keepdims=True)
         near = mean + offsets * np.minimum(1.0, radius / np.maximum(norms, 1e-300))
@@ -101,6 +103,9 @@ class PreferenceLearner(Learner):
             candidates = np.array([np.clip(self.repair(c), 0.0, 1.0) for c in candidates])
         info = self.posterior.channel.information(self.posterior.bin_shares(candidates, self.previous))
         distance = self.posterior.expected_distance(candidates)
+        # A sound compared with itself tells nothing, and a person hearing it again and again would
+        # think the robot stuck: never the previous utterance again.
+        info[np.all(np.abs(candidates - self.previous) < 1e-9, axis=1)] = -np.inf
         # Most informative first; among near-equals (within 0.01 bit) the one that sounds closest.
         near_best = info >= info.max() - 0.01
         return candidates[np.flatnonzero(near_best)[np.argmin(distance[near_best])]]

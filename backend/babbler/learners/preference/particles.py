@@ -42,6 +42,9 @@ _METRIC_START = 2          # comparisons per dimension before the metric is fitt
 _METRIC_MAX_ERROR = 0.1    # the metric is learned only from a teacher whose labels look this reliable
 _METRIC_EVIDENCE = 2.0     # nats of evidence a new metric must gain to replace the old one
 _TARGET_ACCEPT = 0.25
+_STEP_RANGE = (0.05, 3.0)         # the Metropolis step, in posterior standard deviations
+_COVARIANCE_FLOOR = 1e-6          # box units squared (a standard deviation of 0.001)
+_LONG_JUMPS, _LONG_JUMP_SCALE = 0.1, 5.0
 TAU_RANGE = (1e-3, 0.3)  # box units: from finer than any probe to a third of the box's side
 _LOG_TAU = (float(np.log(TAU_RANGE[0])), float(np.log(TAU_RANGE[1])))
 
@@ -110,6 +113,10 @@ class ComparisonPosterior:
     def covariance(self) -> np.ndarray:
         """(dim, dim) weighted covariance of the target particles."""
         return _covariance(self.points, self.weights)
+
+    def tie_width(self) -> float:
+        """Posterior geometric mean of the teacher's tie width (box units)."""
+        return float(np.exp(self.weights @ self.log_tau))
 
     def ess(self) -> float:
         """Effective sample size of the weights."""
@@ -228,10 +235,14 @@ class ComparisonPosterior:
         positions = (self.rng.random() + np.arange(n)) / n
         picks = np.minimum(np.searchsorted(np.cumsum(self.weights), positions), n - 1)
         joint = np.column_stack([self.points, self.log_tau])
-        chol = np.linalg.cholesky(_covariance(joint, self.weights) + 1e-12 * np.eye(self.dim + 1))
+        # The floor keeps a cloud that has shrunk onto one point able to move again when the
+        # answers say it is wrong; without it the proposals (and then the utterances) froze.
+        chol = np.linalg.cholesky(_covariance(joint, self.weights) + _COVARIANCE_FLOOR * np.eye(self.dim + 1))
         joint, bins, loglik = joint[picks], self.bins[picks], self.loglik[picks]
         for _ in range(_MCMC_SWEEPS):
-            proposal = joint + self.step_scale * self.rng.standard_normal((n, self.dim + 1)) @ chol.T
+            # A few proposals are long jumps, so an over-confident cloud can still find mass it left behind.
+            scale = np.where(self.rng.random(n) < _LONG_JUMPS, _LONG_JUMP_SCALE, 1.0) * self.step_scale
+            proposal = joint + scale[:, None] * (self.rng.standard_normal((n, self.dim + 1)) @ chol.T)
             inside = (np.all((proposal[:, :-1] >= 0.0) & (proposal[:, :-1] <= 1.0), axis=1)
                       & (proposal[:, -1] >= _LOG_TAU[0]) & (proposal[:, -1] <= _LOG_TAU[1]))
             new_bins = self._bins_of(proposal[:, :-1], proposal[:, -1])
@@ -239,7 +250,8 @@ class ComparisonPosterior:
             accept = inside & (np.log(self.rng.random(n)) < self.eta * (new_loglik - loglik))
             joint[accept], bins[accept], loglik[accept] = proposal[accept], new_bins[accept], new_loglik[accept]
             # Robbins-Monro nudge of the step towards the acceptance rate that mixes best.
-            self.step_scale *= float(np.exp(0.5 * (accept.mean() - _TARGET_ACCEPT)))
+            self.step_scale = float(np.clip(self.step_scale * np.exp(0.5 * (accept.mean() - _TARGET_ACCEPT)),
+                                            *_STEP_RANGE))
         self.points, self.log_tau = joint[:, :-1].copy(), joint[:, -1].copy()
         self.bins, self.loglik, self.base = bins, loglik, self.eta * loglik
         self.weights = np.full(n, 1.0 / n)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import APIRouter
 
 from babbler import learners
+from babbler.brain.babbling import robot_learner
 from babbler.mouth.voices import VOICE_NAMES
 from babbler.mouth.vowels import VOWEL_KEYS, get_vowel
 from babbler.server.deps import SettingsDep
@@ -23,8 +24,9 @@ def catalog(settings: SettingsDep) -> Catalog:
     ``babbler.learners`` appears in the robot form without a change to the page.
     """
     vowels = [get_vowel(key) for key in VOWEL_KEYS]
+    robot_default = robot_learner("default")  # a robot's default learner first: the form's preselection
     return Catalog(
-        learners=list(learners.names()), teachers=list(TEACHER_MODES), voices=list(VOICE_NAMES),
+        learners=[robot_default, *(name for name in learners.names() if name != robot_default)], teachers=list(TEACHER_MODES), voices=list(VOICE_NAMES),
         vowels=[VowelPublic(key=v.key, ipa=v.ipa, keyword=v.keyword, core=v.core) for v in vowels],
         limits=limits_public(settings),
     )
