@@ -1,8 +1,11 @@
 import { useCallback, useEffect, useState, useSyncExternalStore } from 'react';
-import { getRobot, listRobots, robotListError, type Robot } from './api/rest';
+import { createRobot, getRobot, listRobots, robotListError, type Robot } from './api/rest';
+import { lastRobot } from './teaching/lastrobot';
 import { AccessNotice } from './components/AccessNotice';
 import { Gallery } from './components/Gallery';
 import { Plots } from './components/Plots';
+import { ProgressStrip } from './components/ProgressStrip';
+import { useVowels } from './components/useVowels';
 import { RobotPanel } from './components/RobotPanel';
 import { SessionPanel } from './components/SessionPanel';
 import { SessionStatus } from './components/SessionStatus';
@@ -20,6 +23,7 @@ export function App() {
   const [robots, setRobots] = useState<Robot[]>([]);
   const [selectedId, setSelectedId] = useState<number | null>(null);
   const [loadError, setLoadError] = useState<string | null>(null);
+  const vowels = useVowels();
 
   const refresh = useCallback(async () => {
     try {
@@ -39,20 +43,31 @@ export function App() {
     setRobots((list) => (list.some((r) => r.id === robot.id) ? list.map((r) => (r.id === robot.id ? robot : r)) : [...list, robot]));
   }, []);
 
+  // The robot to teach when the page opens: the address's (`?robot=`), else the one this browser
+  // taught last (a reload, a browser restart: its token is kept), when it still opens.
   useEffect(() => {
     void refresh().then(async (list) => {
-      const wanted = robotFromUrl();
+      const wanted = robotFromUrl() ?? lastRobot.recall();
       if (wanted === null) return;
       if (!list.some((r) => r.id === wanted)) {
         try {
           adopt(await getRobot(wanted));
         } catch {
+          lastRobot.forget(wanted);
           return; // not there, or not ours: the list says what there is
         }
       }
       setSelectedId((id) => id ?? wanted);
     });
   }, [refresh, adopt]);
+
+  // Start with no robot chosen (the first visit) makes one, with a friendly name the server picks.
+  const makeRobot = useCallback(async () => {
+    const robot = await createRobot({});
+    adopt(robot);
+    setSelectedId(robot.id);
+    return robot.id;
+  }, [adopt]);
 
   useEffect(() => () => controller.dispose(), [controller]);
 
@@ -71,6 +86,9 @@ export function App() {
           break;
         case 'pause':
           controller.togglePause();
+          break;
+        case 'replay':
+          controller.replay();
           break;
         case 'talk':
           controller.talk(action.down);
@@ -92,8 +110,11 @@ export function App() {
   // (once React has enabled it), so the keyboard path is Tab… Enter (create), Enter (start).
   const focusStart = () => setTimeout(() => document.getElementById('start-button')?.focus(), 0);
 
-  const selected = robots.find((r) => r.id === selectedId) ?? null;
-  const teaching = robots.find((r) => r.id === snap.robotId) ?? selected;
+  // The robot being taught counts its ticks live (the list was read when the page opened).
+  const live = snap.lastState;
+  const shown = live === null ? robots : robots.map((r) => (r.id === snap.robotId ? { ...r, ticks: live.tick + 1, contexts: live.contexts } : r));
+  const selected = shown.find((r) => r.id === selectedId) ?? null;
+  const teaching = shown.find((r) => r.id === snap.robotId) ?? selected;
   const onSelect = (id: number | null) => {
     setSelectedId(id);
     if (id !== snap.robotId && snap.connection.state !== 'idle' && snap.connection.state !== 'closed') controller.stop();
@@ -116,18 +137,23 @@ export function App() {
             controller={controller}
             snap={snap}
             robotName={teaching?.name ?? null}
-            onStart={selected === null ? null : () => void controller.start(selected.id)}
+            voice={snap.welcome?.voice ?? teaching?.voice ?? 'child'}
+            onStart={() => void controller.start(selected === null ? makeRobot : selected.id)}
+            hasRobot={selected !== null}
           />
-          <Plots
-            series={controller.series}
-            version={snap.seriesVersion}
-            voice={snap.welcome?.voice ?? teaching?.voice ?? 'man'}
-            active={snap.robotId !== null}
-          />
+          <div className="charts">
+            <ProgressStrip controller={controller} vowels={vowels} version={snap.seriesVersion} />
+            <Plots
+              series={controller.series}
+              version={snap.seriesVersion}
+              voice={snap.welcome?.voice ?? teaching?.voice ?? 'man'}
+              active={snap.lastState !== null}
+            />
+          </div>
         </div>
         <div className="setup">
           <RobotPanel
-            robots={robots}
+            robots={shown}
             selectedId={selectedId}
             onSelect={onSelect}
             onRefresh={refresh}
@@ -135,7 +161,7 @@ export function App() {
             onAdopt={adopt}
             onReady={focusStart}
           />
-          <SessionPanel controller={controller} snap={snap} />
+          <SessionPanel controller={controller} snap={snap} vowels={vowels?.core ?? []} />
           <Gallery controller={controller} robotId={snap.robotId ?? selectedId} />
           <section className="card" aria-labelledby="help-title">
             <h2 id="help-title">How to teach</h2>
@@ -156,6 +182,9 @@ export function App() {
               </li>
               <li>
                 <kbd>{SHORTCUT_LABELS.pause}</kbd> pause or resume
+              </li>
+              <li>
+                <kbd>{SHORTCUT_LABELS.replay}</kbd> replay the last utterance (a reward then goes to it)
               </li>
             </ul>
           </section>

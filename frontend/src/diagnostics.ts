@@ -29,7 +29,7 @@ export interface MicProbe {
 
 /** One sound the teaching screen played. */
 export interface PlayProbe {
-  /** 0 robot utterance, 1 teacher prompt (protocol kinds), -1 a gallery replay. */
+  /** 0 robot utterance (a replay too), 1 teacher prompt (protocol kinds), -1 a gallery clip, -2 a target vowel. */
   kind: number;
   utteranceId: number;
   samples: number;

@@ -59,7 +59,7 @@ def test_microphone_reaches_11025_hz_through_the_worklet(page: Page, watch, shot
     assert dominant_frequency(window, TARGET_RATE) == pytest.approx(fake_mic.frequency, abs=3)
     assert np.sqrt(np.mean(window**2)) > 0.5 * fake_mic.amplitude / np.sqrt(2)  # RMS 0.354 measured
 
-    expect(page.get_by_test_id("mic-result")).to_have_text(re.compile(r"Listening at 11025 Hz"))
+    expect(page.get_by_test_id("mic-result")).to_have_text(re.compile(r"The microphone works: the robot hears you"))
     level = page.get_by_role("meter", name="Microphone level")
     assert int(level.get_attribute("aria-valuenow")) > -30
     # Playwright does not see a worklet's fetch; the server's access log does.

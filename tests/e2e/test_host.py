@@ -22,8 +22,14 @@ from websockets.sync.client import connect
 
 
 def post_robot(page: Page, strict: StrictServer, name: str) -> dict:
-    """A robot created without any token (creation is open to students); the answer has its token."""
+    """A robot created without any token (creation is open to students); the answer has its token.
+    Names are unique on a server: a name taken by an earlier test of the module gets a number."""
     response = page.request.post(f"{strict.url}/api/robots", data={"name": name, "learner": "default", "voice": "woman"})
+    for number in range(2, 20):
+        if response.status != 409 or "exists already" not in response.text():
+            break
+        response = page.request.post(f"{strict.url}/api/robots",
+                                      data={"name": f"{name} {number}", "learner": "default", "voice": "woman"})
     assert response.status == 201, response.text()
     body = response.json()
     assert body["join_path"] == f"/?robot={body['id']}&token={body['token']}"
@@ -118,8 +124,15 @@ def test_strict_tokens_student_pages_and_the_host_view(page: Page, strict_server
     host.wait_for_timeout(400)
     shot("host-view-1920", host, full_page=False)
 
-    # A new join link for Ada (from the keyboard): shown to copy, and it opens her robot.
+    # A new join link for Ada (from the keyboard): it asks first (the old link stops working);
+    # declined, nothing changes; accepted, it is shown to copy, and it opens her robot.
+    asked: list[str] = []
+    host.once("dialog", lambda dialog: (asked.append(dialog.message), dialog.dismiss()))
     ada_card.get_by_test_id("host-issue-token").focus()
+    host.keyboard.press("Enter")
+    expect(ada_card.get_by_test_id("join-link-url")).to_have_count(0)
+    assert asked and "stops working" in asked[0]
+    host.once("dialog", lambda dialog: dialog.accept())
     host.keyboard.press("Enter")
     link = ada_card.get_by_test_id("join-link-url")
     expect(link).to_have_value(re.compile(rf"^{re.escape(strict.url)}/\?robot={student['id']}&token=[\w-]+$"))

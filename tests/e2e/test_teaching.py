@@ -108,7 +108,8 @@ def test_create_a_robot_hear_it_and_reward_it(page: Page, watch, shot, api) -> N
     wait_js(page, f"{PROBE}.undoAcks.length === 1")
     undo = probe(page, "undoAcks[0]")
     assert undo["undone"] is True and undo["utterance_id"] == heard2
-    expect(page.get_by_test_id("reward-feedback")).to_have_text(f"Bad → utterance #{heard2} ↶ undone")
+    expect(page.get_by_test_id("reward-feedback")).to_have_text(
+        f"Bad → utterance #{heard2} ↶ undone (struck from the history and the balance; the robot keeps what it learned)")
 
     # The charts are drawn and follow the ticks.
     wait_js(page, "(document.getElementById('plot-convergence').data || [[]])[0]?.x?.length >= 2", timeout=10_000)
@@ -118,7 +119,7 @@ def test_create_a_robot_hear_it_and_reward_it(page: Page, watch, shot, api) -> N
     wait_js(page, f"document.getElementById('plot-convergence').data[0].x.length > {before}", timeout=5_000)
     assert trace_points(page, "plot-spectrum")[0] == 128
     vowels = page.evaluate("document.getElementById('plot-vowels').data.map(t => [t.uid, t.x.length])")
-    assert dict(vowels)["pb-a"] > 10 and dict(vowels)["targets"] == 7 and dict(vowels)["robot-latest"] == 1
+    assert dict(vowels)["pb-a"] > 10 and dict(vowels)["targets"] == 5 and dict(vowels)["robot-latest"] == 1
     vowel_layout = page.evaluate("(() => { const l = document.getElementById('plot-vowels').layout; "
                                  "return [l.xaxis.range, l.yaxis.range, l.title.text]; })()")
     assert vowel_layout[0][0] > vowel_layout[0][1] and vowel_layout[1][0] > vowel_layout[1][1]  # both reversed
@@ -151,7 +152,16 @@ def test_create_a_robot_hear_it_and_reward_it(page: Page, watch, shot, api) -> N
     assert brain.ok and brain.headers["content-type"] == "application/octet-stream"
     page.get_by_test_id("import-brain").set_input_files(
         files=[{"name": "ada.brain", "mimeType": "application/octet-stream", "buffer": brain.body()}])
-    expect(page.get_by_test_id("robot-message")).to_have_text(re.compile(r"^Imported Ada as robot \d+\."))
+    # A re-import asks for a new name (robot names are unique).
+    expect(page.get_by_test_id("robot-message")).to_have_text(re.compile(r"a robot named 'Ada' exists already"))
+    page.get_by_test_id("import-name").fill("Ada copy")
+    page.get_by_test_id("import-as").click()
+    expect(page.get_by_test_id("robot-message")).to_have_text(re.compile(r"^Imported Ada copy as robot \d+\."))
+    # That 409 was the server's answer to the re-import, expected: the rest must be clean.
+    refused = [r for r in watch.failed_responses if r.startswith("409 ") and r.endswith("/api/robots/import")]
+    assert len(refused) == 1
+    watch.failed_responses.remove(refused[0])
+    watch.console_errors[:] = [e for e in watch.console_errors if "409 (Conflict)" not in e or "/api/robots/import" not in e]
     assert len(api.robots()) == len({r["id"] for r in api.robots()}) and int(page.get_by_test_id("robot-select").input_value()) != robot_id
     assert page.evaluate("window.babblerProbe.errors") == []
     assert probe(page, "protocolErrors") == [] and probe(page, "serverErrors") == []

@@ -11,11 +11,11 @@ from pathlib import Path
 
 from fastapi import FastAPI
 from fastapi.responses import FileResponse, JSONResponse
-from fastapi.staticfiles import StaticFiles
 
 from babbler import __version__
 from babbler.server import routes, ws
 from babbler.server.access import Access
+from babbler.server.assets import HashedAssets
 from babbler.server.durability import WalSync
 from babbler.server.live import LiveHub
 from babbler.server.metrics import Metrics
@@ -91,7 +91,8 @@ def _serve_page(app: FastAPI, dist: Path) -> None:
     """Serve the built web page (``npm run build`` → ``frontend/dist``), or say that it is missing.
 
     - ``/`` → ``index.html`` (revalidated on every load, so a rebuilt page shows at once);
-    - ``/assets/*`` → Vite's hashed bundles, the capture worklet included;
+    - ``/assets/*`` → Vite's hashed bundles, the capture worklet included: cached for a year, gzip
+      from the build's precompressed twins (:mod:`babbler.server.assets`);
     - ``/<name>`` → each other top-level file of ``dist`` (Vite copies ``frontend/public/`` there,
       e.g. ``favicon.svg``). The list is read once, when the app is built.
     """
@@ -110,7 +111,7 @@ def _serve_page(app: FastAPI, dist: Path) -> None:
     def index() -> FileResponse:
         return FileResponse(dist / "index.html", headers={"Cache-Control": "no-cache"})
 
-    app.mount("/assets", StaticFiles(directory=dist / "assets", check_dir=False), name="assets")
+    app.mount("/assets", HashedAssets(directory=dist / "assets", check_dir=False), name="assets")
     for path in sorted(dist.iterdir()):
         if path.is_file() and path.name != "index.html":
             app.add_api_route(f"/{path.name}", _file_endpoint(path), methods=["GET", "HEAD"], include_in_schema=False)

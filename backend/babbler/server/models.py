@@ -12,18 +12,22 @@ Voice = Literal["man", "woman", "child"]
 
 
 class RobotCreate(BaseModel):
-    """A new robot: a name, its learner (``babbler.learners.names()``) and voice."""
+    """A new robot: a name (unique on the server; a friendly one is picked when omitted), its learner
+    (``babbler.learners.names()``) and voice."""
 
     model_config = ConfigDict(extra="forbid")
 
-    name: str = Field(min_length=1, max_length=100)
+    name: str | None = Field(None, min_length=1, max_length=100,
+                             description="unique on the server (case aside); omitted: a friendly free name")
     learner: str = Field("default", description="registry name of the per-context learner")
     voice: Voice = "child"
     seed: int | None = Field(None, ge=0, le=2**31 - 1, strict=True, description="brain seed (random when omitted)")
 
     @field_validator("name")
     @classmethod
-    def _name(cls, value: str) -> str:
+    def _name(cls, value: str | None) -> str | None:
+        if value is None:
+            return None
         value = value.strip()
         if not value or any(ord(c) < 32 for c in value):
             raise ValueError("the name must be printable text")

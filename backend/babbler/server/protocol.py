@@ -125,6 +125,8 @@ class PacingMessage(_Message):
     type: Literal["pacing"] = "pacing"
     mode: Literal["continuous", "turn-taking"] = "continuous"
     tick_seconds: float = Field(1.0, ge=0.1, le=5.0)
+    turn_timeout: float | None = Field(None, ge=1.0, le=120.0, description=(
+        "turn-taking: longest wait (s) for the reward after an utterance; omitted: unchanged"))
 
 
 ClientMessage = Annotated[
@@ -150,6 +152,7 @@ class Welcome(_Message):
     teacher: Literal["human", "stage2", "listening"]
     paused: bool
     max_message_bytes: int
+    turn_timeout: float | None = Field(None, description="turn-taking: longest wait (s) for a reward")
 
 
 class RewardRecord(_Message):
@@ -169,7 +172,8 @@ class TickState(_Message):
     only under a synthetic teacher; ``estimate_distance`` the same for the context's learner's
     best action after this tick (what it would say if asked now: a bisection learner's cut
     moves cross the target, so ``distance`` zigzags while this falls). ``formants`` are the
-    utterance's F1–F3 (Hz, LPC).
+    utterance's F1–F3 (Hz, LPC). ``nearest_vowel`` … ``vowel_bark``: which of the five vowels the
+    utterance is nearest to, from the F1 and F2 the synthesizer set (Bark, Traunmüller 1990).
     """
 
     type: Literal["state"] = "state"
@@ -191,6 +195,12 @@ class TickState(_Message):
     rewards: list[RewardRecord] = Field(default_factory=list, description="recent rewards, newest last")
     reward_balance: int = Field(0, description="good minus bad, all session")
     contexts: int = Field(0, description="contexts known")
+    nearest_vowel: Vowel | None = Field(None, description=(
+        "the core vowel the utterance is nearest to, in Bark, in the robot's voice (babbler.perceived_vowel)"))
+    nearest_bark: float | None = Field(None, description="its distance (Bark) to that vowel's target")
+    closeness: Literal["close", "near", "far"] | None = Field(None, description=(
+        "that distance in words: close (<= 1 Bark), near (<= 2), far"))
+    vowel_bark: dict[str, float] | None = Field(None, description="distance (Bark) to each core vowel's target")
 
 
 class RewardAck(_Message):
@@ -234,6 +244,7 @@ class StatusMessage(_Message):
     pacing: Literal["continuous", "turn-taking"]
     tick_seconds: float
     message: str = ""
+    turn_timeout: float | None = Field(None, description="turn-taking: longest wait (s) for a reward")
 
 
 ServerMessage = Annotated[

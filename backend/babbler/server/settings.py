@@ -39,7 +39,7 @@ class Settings:
             (and on pause, on its last disconnection and at shutdown).
         tick_seconds: seconds between ticks of a new live session (0.1 to 5).
         pacing: "continuous" or "turn-taking" for a new live session.
-        turn_timeout: turn-taking: longest wait for a reward after an utterance (seconds).
+        turn_timeout: turn-taking: longest wait for a reward after an utterance (seconds; the page can change it per robot).
         teacher: who teaches a new live session: "human", "stage2" or "listening".
         voice_rms: microphone chunks whose RMS (full scale 1.0) reaches this count as the
             teacher's voice; 0.01 is -40 dBFS, well above a quiet room through a laptop mic.
@@ -89,7 +89,7 @@ class Settings:
     checkpoint_every: int = 25
     tick_seconds: float = 1.0
     pacing: str = "continuous"
-    turn_timeout: float = 3.0
+    turn_timeout: float = 15.0  # a person listens, thinks, then clicks
     teacher: str = "human"
     voice_rms: float = 0.01
     hello_timeout: float = 10.0

@@ -349,7 +349,7 @@ async def _dispatch_text(text: str, peer: SocketPeer, session: LiveSession, rece
         except ValueError as error:
             peer.error("bad_message", f"the {parsed.mode} teacher refused: {error}")
     elif isinstance(parsed, PacingMessage):
-        await session.set_pacing(parsed.mode, parsed.tick_seconds)
+        await session.set_pacing(parsed.mode, parsed.tick_seconds, parsed.turn_timeout)
 
 
 def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_samples: int) -> None:

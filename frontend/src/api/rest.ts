@@ -102,6 +102,11 @@ export interface Robot {
   createdAt: number | null;
 }
 
+/** True for the server's "that name is taken" (or "too many robots") answer. */
+export function isConflict(error: unknown): boolean {
+  return error instanceof ApiError && error.status === 409;
+}
+
 export function parseRobot(v: unknown): Robot {
   const r = isObject(v) && isObject(v.robot) ? v.robot : v;
   if (!isObject(r) || !Number.isInteger(r.id) || typeof r.name !== 'string' || typeof r.learner !== 'string' || typeof r.voice !== 'string') {
@@ -153,7 +158,8 @@ function adopt(body: unknown, tokens: Tokens): Robot {
   return robot;
 }
 
-export async function createRobot(body: { name: string; learner: string; voice: string }, options: ApiOptions = {}): Promise<Robot> {
+/** Create a robot; without a name the server picks a friendly free one (names are unique: 409 when taken). */
+export async function createRobot(body: { name?: string; learner?: string; voice?: string }, options: ApiOptions = {}): Promise<Robot> {
   const answer = await json('/api/robots', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) }, options);
   return adopt(answer, options.tokens ?? pageTokens);
 }
@@ -162,9 +168,10 @@ export async function deleteRobot(id: number, options: ApiOptions = {}): Promise
   await call(`/api/robots/${id}`, { method: 'DELETE' }, options, id);
 }
 
-/** Upload a brain file; the server makes a new robot of it. */
-export async function importBrain(file: Blob, options: ApiOptions = {}): Promise<Robot> {
-  const answer = await json('/api/robots/import', { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: file }, options);
+/** Upload a brain file; the server makes a new robot of it (named `name`, else as in the file: 409 when taken). */
+export async function importBrain(file: Blob, name: string | null = null, options: ApiOptions = {}): Promise<Robot> {
+  const query = name === null ? '' : `?name=${encodeURIComponent(name)}`;
+  const answer = await json(`/api/robots/import${query}`, { method: 'POST', headers: { 'Content-Type': 'application/octet-stream' }, body: file }, options);
   return adopt(answer, options.tokens ?? pageTokens);
 }
 
@@ -230,12 +237,16 @@ export interface VowelInfo {
   key: string;
   ipa: string;
   keyword: string;
+  /** One of the five vowels the robot learns (Joshi 2003); the others are extras. */
+  core: boolean;
   /** F1/F2 targets per voice ("man", "woman", "child"). */
   targets: Record<string, FormantTarget>;
 }
 
 export interface VowelTable {
   order: string[];
+  /** The core vowels, in order (the five a robot learns). */
+  core: string[];
   vowels: Record<string, VowelInfo>;
 }
 
@@ -253,10 +264,12 @@ export function parseVowels(v: unknown): VowelTable {
       key,
       ipa: typeof raw.ipa === 'string' ? raw.ipa : key,
       keyword: typeof raw.keyword === 'string' ? raw.keyword : '',
+      core: raw.core === true,
       targets,
     };
   }
-  return { order: order.filter((k) => k in vowels), vowels };
+  const known = order.filter((k) => k in vowels);
+  return { order: known, core: known.filter((k) => vowels[k].core), vowels };
 }
 
 export interface PbToken {
@@ -292,6 +305,22 @@ export function parsePbTokens(v: unknown): PbToken[] {
 
 export async function fetchVowels(options: ApiOptions = {}): Promise<VowelTable> {
   return parseVowels(await json('/api/vowels', {}, options));
+}
+
+let vowelTableOnce: Promise<VowelTable> | null = null;
+
+/** The page's vowel table, fetched once (shared/vowels.json through GET /api/vowels). */
+export function vowelTable(): Promise<VowelTable> {
+  vowelTableOnce ??= fetchVowels();
+  vowelTableOnce.catch(() => {
+    vowelTableOnce = null;
+  });
+  return vowelTableOnce;
+}
+
+/** A target vowel said by the robot's mouth in `voice` (GET /api/vowels/{key}/audio.wav). */
+export function targetAudioUrl(vowel: string, voice: string): string {
+  return `/api/vowels/${encodeURIComponent(vowel)}/audio.wav?voice=${encodeURIComponent(voice)}`;
 }
 
 export async function fetchPbTokens(options: ApiOptions = {}): Promise<PbToken[]> {

@@ -1,18 +1,7 @@
 import { describe, expect, it } from 'vitest';
+import { MemoryStore } from './memory-store';
 import { Tokens, type TokenStore } from './tokens';
 
-class MemoryStore implements TokenStore {
-  data = new Map<string, string>();
-  getItem(key: string): string | null {
-    return this.data.get(key) ?? null;
-  }
-  setItem(key: string, value: string): void {
-    this.data.set(key, value);
-  }
-  removeItem(key: string): void {
-    this.data.delete(key);
-  }
-}
 
 function make(href: string, session = new MemoryStore(), local = new MemoryStore()) {
   const shown: string[] = [];
@@ -96,5 +85,16 @@ describe('Tokens', () => {
     expect(tokens.pageToken).toBe('t');
     tokens.remember(1, 'r');
     expect(tokens.tokenFor(1)).toBe('t');
+  });
+});
+
+describe('a join link', () => {
+  it('keeps its token as the robot’s own, so a new tab (a browser restart) still opens the robot', () => {
+    const local = new MemoryStore();
+    make('http://school:8000/?robot=4&token=join-me', new MemoryStore(), local);
+    const later = make('http://school:8000/', new MemoryStore(), local).tokens; // sessionStorage is gone
+    expect(later.pageToken).toBeNull();
+    expect(later.tokenFor(4)).toBe('join-me');
+    expect(later.tokenFor(5)).toBeNull();
   });
 });

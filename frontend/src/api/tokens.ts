@@ -50,6 +50,10 @@ export class Tokens {
     if (fromUrl === null || !this.usePageToken(fromUrl)) {
       this.page = safe(() => env.session?.getItem(PAGE_KEY) ?? null) ?? null;
     }
+    // A join link (`?robot=3&token=…`) names the robot its token opens: keep it as that robot's own
+    // token too, so a reload or a browser restart still opens it.
+    const joined = Number(url.searchParams.get('robot'));
+    if (fromUrl !== null && Number.isInteger(joined) && joined > 0) this.remember(joined, fromUrl.trim());
     if (fromUrl !== null) {
       const search = withoutToken(url.search);
       const hash = withoutToken(url.hash);
@@ -124,7 +128,7 @@ function withoutToken(part: string): string {
 }
 
 /** Storage may be missing or refuse (private windows, quotas): never let that break the page. */
-function safe<T>(f: () => T): T | undefined {
+export function safe<T>(f: () => T): T | undefined {
   try {
     return f();
   } catch {

@@ -1,5 +1,5 @@
 import { useEffect, useRef, useState } from 'react';
-import type { PlotlyHTMLElement } from 'plotly.js-dist-min';
+import type { PlotlyHTMLElement } from 'plotly.js';
 import { planConvergenceUpdate, PLOT_CONFIG, type Figure } from '../plots/figures';
 import { probe } from '../diagnostics';
 import { loadPlotly, type Plotly } from '../plots/plotly';

@@ -1,5 +1,5 @@
 import { useEffect, useState } from 'react';
-import { fetchPbTokens, fetchVowels, type PbToken, type VowelTable } from '../api/rest';
+import { fetchPbTokens, vowelTable, type PbToken, type VowelTable } from '../api/rest';
 import { convergenceFigure, pcaFigure, spectrumFigure, vowelChartFigure } from '../plots/figures';
 import type { TeachingSeries } from '../plots/series';
 import { LivePlot } from './LivePlot';
@@ -8,7 +8,7 @@ interface Props {
   series: TeachingSeries;
   version: number;
   voice: string;
-  /** A session has started: the charts are needed now. */
+  /** The first tick of a session is in (its sound already plays): the charts are needed now. */
   active: boolean;
 }
 
@@ -38,7 +38,7 @@ export function Plots({ series, version, voice, active }: Props) {
 
   useEffect(() => {
     let live = true;
-    Promise.all([fetchPbTokens(), fetchVowels()]).then(
+    Promise.all([fetchPbTokens(), vowelTable()]).then(
       ([t, v]) => {
         if (!live) return;
         setTokens(t);
@@ -54,7 +54,7 @@ export function Plots({ series, version, voice, active }: Props) {
   return (
     <section className="plots" aria-label="Live charts">
       <LivePlot id="plot-pca" label="The robot's actions per context in PCA space" version={version} load={load} build={() => pcaFigure(series)} />
-      <LivePlot id="plot-convergence" label="Convergence: distance to target, or reward balance" version={version} load={load} extend build={() => convergenceFigure(series)} />
+      <LivePlot id="plot-convergence" label="What the robot said: distance to the target in Bark, or the reward balance" version={version} load={load} extend build={() => convergenceFigure(series)} />
       <LivePlot id="plot-spectrum" label="Spectrum of the last utterance with its formants" version={version} load={load} build={() => spectrumFigure(series)} />
       <LivePlot
         id="plot-vowels"

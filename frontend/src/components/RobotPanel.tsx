@@ -1,5 +1,5 @@
 import { useId, useRef, useState, type FormEvent } from 'react';
-import { brainUrl, createRobot, deleteRobot, historyCsvUrl, importBrain, LEARNERS, VOICES, type Robot } from '../api/rest';
+import { brainUrl, createRobot, deleteRobot, historyCsvUrl, importBrain, isConflict, LEARNERS, VOICES, type Robot } from '../api/rest';
 
 interface Props {
   robots: Robot[];
@@ -32,13 +32,9 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
   const create = async (e: FormEvent) => {
     e.preventDefault();
     const trimmed = name.trim();
-    if (trimmed === '') {
-      setMessage({ ok: false, text: 'Give the robot a name.' });
-      return;
-    }
     setBusy(true);
     try {
-      const robot = await createRobot({ name: trimmed, learner, voice });
+      const robot = await createRobot({ ...(trimmed === '' ? {} : { name: trimmed }), learner, voice });
       await onRefresh();
       onAdopt?.(robot);
       onSelect(robot.id);
@@ -52,19 +48,25 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
     }
   };
 
-  const upload = async () => {
-    const file = fileRef.current?.files?.[0];
+  // A brain file whose robot's name is taken (a re-import): it waits here for a new name.
+  const [renaming, setRenaming] = useState<{ file: File; name: string } | null>(null);
+
+  const upload = async (file: File | undefined = fileRef.current?.files?.[0], as: string | null = null) => {
     if (file === undefined) return;
     setBusy(true);
     try {
-      const robot = await importBrain(file);
+      const robot = await importBrain(file, as);
+      setRenaming(null);
       await onRefresh();
       onAdopt?.(robot);
       onSelect(robot.id);
       setMessage({ ok: true, text: `Imported ${robot.name} as robot ${robot.id}.` });
       onReady?.();
     } catch (error) {
-      setMessage({ ok: false, text: `Import failed: ${text(error)}` });
+      if (isConflict(error) && /exists already/.test(text(error))) {
+        setRenaming({ file, name: as ?? '' });
+        setMessage({ ok: false, text: `${text(error)}: give the imported robot a new name.` });
+      } else setMessage({ ok: false, text: `Import failed: ${text(error)}` });
     } finally {
       setBusy(false);
       if (fileRef.current) fileRef.current.value = '';
@@ -89,6 +91,7 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
   return (
     <section className="card" aria-labelledby={`${ids}-title`}>
       <h2 id={`${ids}-title`}>Robot</h2>
+      <p className="hint">Optional: Start teaching makes a robot for you. Here you choose another, name a new one, or move one between computers.</p>
       <div className="field">
         <label htmlFor={`${ids}-pick`}>Teach</label>
         <select
@@ -112,13 +115,13 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
       )}
       <form className="create" onSubmit={(e) => void create(e)} aria-label="Create a robot">
         <div className="field">
-          <label htmlFor={`${ids}-name`}>Name</label>
+          <label htmlFor={`${ids}-name`}>Name (unique)</label>
           <input
             id={`${ids}-name`}
             value={name}
             maxLength={80}
             onChange={(e) => setName(e.target.value)}
-            placeholder="e.g. Ada"
+            placeholder="optional: a friendly one is picked"
             autoComplete="off"
             data-testid="robot-name"
           />
@@ -177,6 +180,34 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
           Delete robot
         </button>
       </div>
+      {renaming && (
+        <form
+          className="rename"
+          aria-label="Name the imported robot"
+          onSubmit={(e) => {
+            e.preventDefault();
+            if (renaming.name.trim() !== '') void upload(renaming.file, renaming.name.trim());
+          }}
+        >
+          <div className="field">
+            <label htmlFor={`${ids}-rename`}>New name for the imported robot</label>
+            <input
+              id={`${ids}-rename`}
+              value={renaming.name}
+              maxLength={80}
+              autoComplete="off"
+              onChange={(e) => setRenaming({ ...renaming, name: e.target.value })}
+              data-testid="import-name"
+            />
+          </div>
+          <button type="submit" disabled={busy || renaming.name.trim() === ''} data-testid="import-as">
+            Import
+          </button>
+          <button type="button" className="secondary" onClick={() => setRenaming(null)}>
+            Cancel
+          </button>
+        </form>
+      )}
       {message && (
         <p className={message.ok ? 'ok' : 'error'} role={message.ok ? 'status' : 'alert'} data-testid="robot-message">
           {message.text}

@@ -1,5 +1,5 @@
 import { useEffect, useId, useState } from 'react';
-import { VOWEL_VALUES, type PacingMode, type TeacherMode, type Vowel } from '../protocol/messages';
+import type { PacingMode, TeacherMode, Vowel } from '../protocol/messages';
 import type { TeachingController, TeachingSnapshot } from '../teaching/controller';
 import { SHORTCUT_LABELS } from '../teaching/keyboard';
 
@@ -9,20 +9,23 @@ const TEACHERS: { mode: TeacherMode; text: string }[] = [
   { mode: 'listening', text: 'Synthetic listening teacher' },
 ];
 
-const CORE_VOWELS: Vowel[] = ['a', 'e', 'i', 'ae', 'u'];
-
 interface Props {
   controller: TeachingController;
   snap: TeachingSnapshot;
+  /** The five vowels a robot learns (the vowel table's core ones, in order). */
+  vowels: readonly string[];
 }
 
 /** Who teaches (you, or a synthetic teacher with its vowels and error rate), the pacing, pause. */
-export function SessionPanel({ controller, snap }: Props) {
+export function SessionPanel({ controller, snap, vowels: core }: Props) {
+  const CORE_VOWELS = core as Vowel[];
   const ids = useId();
   const session = snap.session;
   const connected = snap.connection.state === 'ready';
   const [teacher, setTeacher] = useState<TeacherMode>('human');
-  const [vowels, setVowels] = useState<Vowel[]>(CORE_VOWELS);
+  const [vowels, setVowels] = useState<Vowel[] | null>(null); // null: all five
+  const chosen = vowels ?? CORE_VOWELS;
+  const [turnTimeout, setTurnTimeout] = useState('15');
   const [errorRate, setErrorRate] = useState('0');
   const [pacing, setPacing] = useState<PacingMode>('continuous');
   const [tick, setTick] = useState('1');
@@ -33,6 +36,10 @@ export function SessionPanel({ controller, snap }: Props) {
   const serverTeacher = session?.teacher;
   const serverPacing = session?.pacing;
   const serverTick = session?.tickSeconds;
+  const serverTimeout = session?.turnTimeout;
+  useEffect(() => {
+    if (serverTimeout !== undefined && serverTimeout !== null) setTurnTimeout(String(serverTimeout));
+  }, [serverTimeout]);
   useEffect(() => {
     if (serverTeacher !== undefined) setTeacher(serverTeacher);
   }, [serverTeacher]);
@@ -43,21 +50,26 @@ export function SessionPanel({ controller, snap }: Props) {
     if (serverTick !== undefined) setTick(String(serverTick));
   }, [serverTick]);
 
-  const toggleVowel = (v: Vowel) => setVowels((vs) => (vs.includes(v) ? vs.filter((x) => x !== v) : VOWEL_VALUES.filter((x) => x === v || vs.includes(x))));
+  const toggleVowel = (v: Vowel) => {
+    const vs = chosen;
+    setVowels(vs.includes(v) ? vs.filter((x) => x !== v) : CORE_VOWELS.filter((x) => x === v || vs.includes(x)));
+  };
 
   const applyTeacher = () => {
     const rate = Number(errorRate);
-    if (teacher !== 'human' && vowels.length === 0) return setProblem('Choose at least one vowel.');
+    if (teacher !== 'human' && chosen.length === 0) return setProblem('Choose at least one vowel.');
     if (!(rate >= 0 && rate <= 1)) return setProblem('The error rate is a number from 0 to 1.');
     setProblem(null);
-    controller.setTeacher(teacher, vowels.length > 0 ? vowels : CORE_VOWELS, rate);
+    controller.setTeacher(teacher, chosen.length > 0 ? chosen : CORE_VOWELS, rate);
   };
 
   const applyPacing = () => {
     const seconds = Number(tick);
     if (!(seconds >= 0.1 && seconds <= 5)) return setProblem('The tick length is from 0.1 to 5 seconds.');
+    const wait = Number(turnTimeout);
+    if (!(wait >= 1 && wait <= 120)) return setProblem('The wait for a reward is from 1 to 120 seconds.');
     setProblem(null);
-    controller.setPacing(pacing, seconds);
+    controller.setPacing(pacing, seconds, wait);
   };
 
   return (
@@ -80,8 +92,8 @@ export function SessionPanel({ controller, snap }: Props) {
               Vowels
             </span>
             <div className="segmented wrap" role="group" aria-labelledby={`${ids}-vowels`}>
-              {VOWEL_VALUES.map((v) => (
-                <button key={v} type="button" aria-pressed={vowels.includes(v)} onClick={() => toggleVowel(v)} data-testid={`vowel-${v}`}>
+              {CORE_VOWELS.map((v) => (
+                <button key={v} type="button" aria-pressed={chosen.includes(v)} onClick={() => toggleVowel(v)} data-testid={`vowel-${v}`}>
                   /{v}/
                 </button>
               ))}
@@ -113,6 +125,22 @@ export function SessionPanel({ controller, snap }: Props) {
           <option value="turn-taking">turn-taking (waits for your reward)</option>
         </select>
       </div>
+      {pacing === 'turn-taking' && (
+        <div className="field">
+          <label htmlFor={`${ids}-wait`}>Wait for a reward up to (s)</label>
+          <input
+            id={`${ids}-wait`}
+            type="number"
+            min={1}
+            max={120}
+            step={1}
+            value={turnTimeout}
+            onChange={(e) => setTurnTimeout(e.target.value)}
+            title="In turn-taking the robot says nothing new until you reward it, or until this time is up"
+            data-testid="turn-timeout"
+          />
+        </div>
+      )}
       <div className="field">
         <label htmlFor={`${ids}-tick`}>Tick length (s)</label>
         <input

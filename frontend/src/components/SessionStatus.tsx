@@ -9,6 +9,15 @@ const CONNECTION_TEXT: Record<string, string> = {
   failed: 'disconnected',
 };
 
+/** What the robot is doing, in plain words (the server's tick `reason`), with a longer tooltip. */
+const REASON_TEXT: Record<string, [string, string]> = {
+  spoke: ['babbling', 'The robot said something: reward it.'],
+  'new context': ['heard something new', 'The robot met a sound it did not know and made a new context (a new situation to learn in).'],
+  'own voice': ['listening to itself', 'The robot is quiet while it hears its own last utterance.'],
+  'awaiting reward': ['waiting for your reward', 'Turn-taking: the robot waits for your Good, None or Bad.'],
+  paused: ['paused', 'The robot is paused: press Resume (P).'],
+};
+
 const TEACHER_TEXT: Record<string, string> = { human: 'you', stage2: 'synthetic', listening: 'synthetic (listening)' };
 
 /** The live status line: connection, tick, contexts, paused, teacher, pacing, last error. */
@@ -31,12 +40,14 @@ export function SessionStatus({ snap }: { snap: TeachingSnapshot }) {
         <dd data-testid="tick">{t?.tick ?? '–'}</dd>
       </div>
       <div>
-        <dt>Contexts</dt>
+        <dt title="Situations the robot tells apart by what it hears; each learns its own vowel">Contexts</dt>
         <dd data-testid="contexts">{t?.contexts ?? '–'}</dd>
       </div>
       <div>
-        <dt>State</dt>
-        <dd data-testid="paused">{s === null ? '–' : s.paused ? 'paused' : (t?.reason ?? 'running')}</dd>
+        <dt>Robot is</dt>
+        <dd data-testid="paused" title={s === null || s.paused ? undefined : REASON_TEXT[t?.reason ?? '']?.[1]}>
+          {s === null ? '–' : s.paused ? 'paused' : t === null ? 'starting' : (REASON_TEXT[t.reason]?.[0] ?? t.reason)}
+        </dd>
       </div>
       <div>
         <dt>Teacher</dt>

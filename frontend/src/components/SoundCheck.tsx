@@ -85,7 +85,7 @@ export function SoundCheck() {
             record.blocks = blocks;
             for (let i = 0; i < block.length && record.samples.length < MIC_PROBE_SAMPLES; i++) record.samples.push(block[i]);
           }
-          if (blocks % 4 === 0) setMicText(`Listening at ${TARGET_RATE} Hz (from ${ctx.sampleRate} Hz): ${blocks} blocks.`);
+          if (blocks % 4 === 0) setMicText(`The microphone works: the robot hears you (${((blocks * 1024) / TARGET_RATE).toFixed(0)} s so far).`);
         },
         onLevel: (rms) => {
           if (record !== null) record.lastRms = rms;

@@ -4,7 +4,9 @@ import type { MicMode } from '../teaching/micgate';
 import type { TeachingController, TeachingSnapshot } from '../teaching/controller';
 import { SHORTCUT_LABELS } from '../teaching/keyboard';
 import { canUndo, describeEntry, undoTarget } from '../teaching/rewards';
+import { describeHeard, distanceTo } from '../teaching/heard';
 import { LevelMeter } from './LevelMeter';
+import { ipaOf, useVowels } from './useVowels';
 
 const REWARDS: { label: Label; text: string; key: string }[] = [
   { label: 'good', text: 'Good', key: SHORTCUT_LABELS.good },
@@ -33,13 +35,29 @@ interface Props {
   controller: TeachingController;
   snap: TeachingSnapshot;
   robotName: string | null;
-  /** Start teaching the chosen robot (null: none chosen). Called from the click itself. */
-  onStart: (() => void) | null;
+  /** The robot's voice (for "Hear the target"). */
+  voice: string;
+  /** Start teaching (the chosen robot, or a new one). Called from the click itself. */
+  onStart: () => void;
+  /** A robot is chosen (else Start makes one). */
+  hasRobot: boolean;
 }
 
 /** Start, what is playing, the three reward buttons with undo, and the microphone. */
-export function TeachPanel({ controller, snap, robotName, onStart }: Props) {
-  const canStart = onStart !== null;
+export function TeachPanel({ controller, snap, robotName, voice, onStart, hasRobot }: Props) {
+  const vowels = useVowels();
+  const ipa = ipaOf(vowels);
+  // The vowel being taught: the synthetic teacher's, else the one the person says.
+  const synthetic = snap.session !== null && snap.session.teacher !== 'human';
+  const target = synthetic ? (snap.lastState?.target ?? null) : snap.teachingVowel;
+  const [now, setNow] = useState(() => performance.now());
+  const awaiting = snap.awaiting;
+  useEffect(() => {
+    if (awaiting === null) return;
+    const timer = setInterval(() => setNow(performance.now()), 250);
+    return () => clearInterval(timer);
+  }, [awaiting]);
+  const secondsLeft = awaiting === null ? null : Math.max(0, Math.ceil((awaiting.until - now) / 1000));
   const connected = snap.connection.state === 'ready';
   const humanTeaches = snap.session === null || snap.session.teacher === 'human';
   const active = snap.connection.state !== 'idle' && snap.connection.state !== 'closed';
@@ -62,7 +80,7 @@ export function TeachPanel({ controller, snap, robotName, onStart }: Props) {
 
   const start = () => {
     if (active) controller.stop();
-    else onStart?.();
+    else onStart();
   };
 
   const talkDown = (e: React.PointerEvent<HTMLButtonElement>) => {
@@ -80,20 +98,19 @@ export function TeachPanel({ controller, snap, robotName, onStart }: Props) {
           type="button"
           className={`start ${active ? 'stop' : ''}`}
           onClick={start}
-          disabled={!canStart && !active}
           data-testid="start"
           aria-describedby="start-help"
         >
-          {active ? 'Stop' : 'Start'}
+          {active ? 'Stop' : 'Start teaching'}
         </button>
         <p id="start-help" className="hint">
           {active
             ? connected
-              ? 'Connected: listen, then reward what you heard.'
+              ? 'Listen, then reward what you heard.'
               : 'Connecting…'
-            : canStart
-              ? 'Start turns the sound on and connects to the robot.'
-              : 'Choose or create a robot first.'}
+            : hasRobot
+              ? 'Turns the sound on: the robot starts to babble.'
+              : 'Makes you a robot and turns the sound on (name, learner and voice: see Robot below).'}
         </p>
       </div>
       {snap.audioBlocked && (
@@ -102,17 +119,86 @@ export function TeachPanel({ controller, snap, robotName, onStart }: Props) {
         </p>
       )}
 
-      <div className={`now-playing ${playing ? `playing-${playing.kind}` : ''}`} data-testid="now-playing" aria-live="off">
-        {playing === null
-          ? heard
-            ? `Last heard: utterance #${heard.utteranceId}`
-            : 'Silence'
-          : playing.kind === 'utterance'
-            ? `Robot: utterance #${playing.utteranceId}`
-            : playing.kind === 'prompt'
-              ? 'Teacher prompt'
-              : `Replay: context ${playing.utteranceId}`}
+      <div className="target-row">
+        <label htmlFor="teaching-vowel">Teaching</label>
+        {synthetic ? (
+          <span className="target-vowel" data-testid="teaching-vowel-shown">
+            {target === null ? 'the synthetic teacher’s vowels' : `/${ipa(target)}/ (the synthetic teacher’s)`}
+          </span>
+        ) : (
+          <select
+            id="teaching-vowel"
+            value={snap.teachingVowel ?? ''}
+            onChange={(e) => controller.setTeachingVowel(e.target.value === '' ? null : e.target.value)}
+            title="Optional: which vowel you are prompting. The progress strip counts the robot's utterances toward it."
+            data-testid="teaching-vowel"
+          >
+            <option value="">any vowel (not said)</option>
+            {(vowels?.core ?? []).map((v) => (
+              <option key={v} value={v}>
+                /{ipa(v)}/ as in “{vowels?.vowels[v].keyword}”
+              </option>
+            ))}
+          </select>
+        )}
+        <button
+          type="button"
+          className="secondary"
+          onClick={() => target !== null && void controller.playTarget(target, voice)}
+          disabled={target === null}
+          title={target === null ? 'Say which vowel you teach first' : `Hear /${ipa(target)}/ as the robot's own mouth says it`}
+          data-testid="hear-target"
+        >
+          ▶ Hear the target
+        </button>
       </div>
+
+      <div className="now-row">
+        <div className={`now-playing ${playing ? `playing-${playing.kind}` : ''}`} data-testid="now-playing" aria-live="off">
+          {playing === null
+            ? heard
+              ? `Last heard: utterance #${heard.utteranceId}`
+              : 'Silence'
+            : playing.kind === 'utterance'
+              ? `Robot: utterance #${playing.utteranceId}`
+              : playing.kind === 'replay'
+                ? `Replay: utterance #${playing.utteranceId}`
+                : playing.kind === 'prompt'
+                  ? 'Teacher prompt'
+                  : playing.kind === 'target'
+                    ? 'The target vowel'
+                    : `Gallery: context ${playing.utteranceId}`}
+          {(() => {
+            const id = playing === null ? heard?.utteranceId : playing.kind === 'utterance' || playing.kind === 'replay' ? playing.utteranceId : undefined;
+            const h = id === undefined ? null : controller.heardOf(id);
+            if (h === null) return null;
+            const words = describeHeard(h, ipa);
+            const off = target !== null && h.nearest_vowel !== target ? distanceTo(h, target, ipa) : null;
+            return (
+              <span className="heard" data-testid="heard">
+                {words}
+                {off ? ` · ${off}` : ''}
+              </span>
+            );
+          })()}
+        </div>
+        <button
+          type="button"
+          className="secondary replay"
+          onClick={() => controller.replay()}
+          disabled={heard === null && snap.lastPlayed === null}
+          aria-keyshortcuts={SHORTCUT_LABELS.replay}
+          title="Play the robot's last utterance again; a reward then goes to it"
+          data-testid="replay"
+        >
+          Replay <kbd>{SHORTCUT_LABELS.replay}</kbd>
+        </button>
+      </div>
+      {secondsLeft !== null && secondsLeft > 0 && (
+        <p className="countdown" data-testid="countdown">
+          The robot waits for your reward: {secondsLeft} s
+        </p>
+      )}
 
       <div className="rewards" role="group" aria-label="Reward the utterance you just heard">
         {REWARDS.map((r) => (
@@ -123,11 +209,11 @@ export function TeachPanel({ controller, snap, robotName, onStart }: Props) {
             onClick={() => controller.reward(r.label, 'click')}
             disabled={!connected || !humanTeaches}
             aria-keyshortcuts={r.key}
-            aria-label={`${r.text} (shortcut ${r.key})${heard ? `, for utterance ${heard.utteranceId}` : ''}`}
             data-testid={`reward-${r.label}`}
           >
             <span className="reward-text">{r.text}</span>
             <kbd>{r.key}</kbd>
+            {heard && <span className="sr-only">, for utterance {heard.utteranceId}</span>}
           </button>
         ))}
       </div>

@@ -38,6 +38,7 @@ export const HostRobotCard = memo(function HostRobotCard({ entry, drawCurve, onI
   const teacher = teacherText(robot);
 
   const issue = async () => {
+    if (!window.confirm(`Replace ${robot.name}'s join link? The link the student has now stops working.`)) return;
     setBusy(true);
     setProblem(null);
     try {

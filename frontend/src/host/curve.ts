@@ -2,7 +2,7 @@
  * A robot's small curve on the host page (pure): its distance to the synthetic teacher's target
  * over its newest ticks when that is known, else its running reward balance (good − bad).
  */
-import type { Data, Layout } from 'plotly.js-dist-min';
+import type { Data, Layout } from 'plotly.js';
 import { axis, COLORS, type Figure } from '../plots/figures';
 import type { CurvePoint } from '../protocol/messages';
 

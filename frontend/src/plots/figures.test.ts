@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import type { PbToken, VowelTable } from '../api/rest';
 import type { TickState } from '../protocol/messages';
-import { convergenceFigure, pcaFigure, planConvergenceUpdate, spectrumFigure, spectrumFrequencies, vowelChartFigure } from './figures';
+import { convergenceFigure, fading, pcaFigure, planConvergenceUpdate, spectrumFigure, spectrumFrequencies, vowelChartFigure, vowelColor } from './figures';
 import { TeachingSeries } from './series';
 
 function tick(n: number, more: Partial<TickState> = {}): TickState {
@@ -25,6 +25,10 @@ function tick(n: number, more: Partial<TickState> = {}): TickState {
     rewards: [],
     reward_balance: n,
     contexts: 1,
+    nearest_vowel: null,
+    nearest_bark: null,
+    closeness: null,
+    vowel_bark: null,
     ...more,
   };
 }
@@ -138,20 +142,35 @@ describe('figures', () => {
     ];
     const vowels: VowelTable = {
       order: ['a', 'iy'],
+      core: ['a'],
       vowels: {
-        a: { key: 'a', ipa: 'ɑ', keyword: 'car', targets: { man: { f1: 730, f2: 1090 } } },
-        iy: { key: 'iy', ipa: 'i', keyword: 'heed', targets: { man: { f1: 270, f2: 2290 } } },
+        a: { key: 'a', ipa: 'ɑ', keyword: 'car', core: true, targets: { man: { f1: 730, f2: 1090 } } },
+        iy: { key: 'iy', ipa: 'i', keyword: 'heed', core: false, targets: { man: { f1: 270, f2: 2290 } } },
       },
     };
     const s = new TeachingSeries();
     s.push(tick(1, { formants: [600, 1500, 2500] }));
     const f = vowelChartFigure({ tokens, vowels, voice: 'man', series: s });
     expect(byUid(f, 'pb-a').x).toEqual([1070]); // the child's token is not shown for a man's voice
-    expect(byUid(f, 'targets')).toMatchObject({ x: [1090, 2290], y: [730, 270], text: ['/ɑ/', '/i/'] });
+    expect(byUid(f, 'targets')).toMatchObject({ x: [1090], y: [730], text: ['/ɑ/'] }); // core vowels only
     expect(byUid(f, 'robot-latest')).toMatchObject({ x: [1500], y: [600] });
     const xr = (f.layout.xaxis as { range: number[] }).range;
     const yr = (f.layout.yaxis as { range: number[] }).range;
     expect(xr[0]).toBeGreaterThan(xr[1]); // F2 decreases to the right
     expect(yr[0]).toBeGreaterThan(yr[1]); // F1 increases downwards
+  });
+});
+
+describe('the PCA trajectory for a projector', () => {
+  it('colours a context by the vowel it learns, and fades its older points', () => {
+    const s = new TeachingSeries();
+    for (let n = 1; n <= 4; n++) s.push(tick(n, { target: 'a', target_pca: [0, 0] }));
+    const f = pcaFigure(s);
+    const ctx = byUid(f, 'ctx-1') as unknown as { name: string; line: { color: string }; marker: { opacity: number[] } };
+    expect(ctx.name).toBe('context 1 (/a/)');
+    expect(ctx.line.color).toBe(vowelColor('a'));
+    expect(ctx.marker.opacity[0]).toBeCloseTo(0.15);
+    expect(ctx.marker.opacity[3]).toBe(1);
+    expect(fading(1)).toEqual([1]);
   });
 });

@@ -11,7 +11,7 @@
  * Every trace has a `uid`, so Plotly.react matches traces across updates, and a `uirevision`
  * keeps the viewer's zoom. Titles are `{text}` objects (plotly ≥ 3 ignores plain strings).
  */
-import type { Config, Data, Layout } from 'plotly.js-dist-min';
+import type { Config, Data, Layout } from 'plotly.js';
 import type { FormantTarget, PbToken, VowelTable } from '../api/rest';
 import type { TeachingSeries } from './series';
 
@@ -84,21 +84,29 @@ function layout(title: string, x: Record<string, unknown>, y: Record<string, unk
 }
 
 // ------------------------------------------------------------------ PCA trajectory
+/** Marker opacities of `n` points, oldest first: from 0.15 up to 1 for the newest. */
+export function fading(n: number): number[] {
+  return Array.from({ length: n }, (_, i) => (n <= 1 ? 1 : 0.15 + (0.85 * i) / (n - 1)));
+}
+
 export function pcaFigure(series: TeachingSeries): Figure {
   const data: Data[] = [];
   const ids = [...series.pca.keys()].sort((a, b) => a - b);
   for (const cid of ids) {
     const xy = series.pca.get(cid)!;
+    // Coloured by the vowel the context learns (when a teacher says it), older points fading.
+    const vowel = series.targets.get(cid)?.vowel ?? null;
+    const color = vowel === null ? contextColor(cid) : vowelColor(vowel);
     data.push({
       type: 'scatter',
       mode: 'lines+markers',
       uid: `ctx-${cid}`,
-      name: `context ${cid}`,
+      name: `context ${cid}${vowel === null ? '' : ` (/${vowel}/)`}`,
       x: [...xy.x],
       y: [...xy.y],
-      line: { color: contextColor(cid), width: 2 },
-      marker: { color: contextColor(cid), size: 7 },
-      opacity: series.current?.contextId === cid ? 1 : 0.55,
+      line: { color, width: 2 },
+      marker: { color, size: 8, opacity: fading(xy.x.length) },
+      opacity: series.current?.contextId === cid ? 1 : 0.6,
     } as Data);
   }
   for (const [cid, t] of [...series.targets.entries()].sort((a, b) => a[0] - b[0])) {
@@ -111,8 +119,8 @@ export function pcaFigure(series: TeachingSeries): Figure {
       y: [t.y],
       text: [t.vowel ? `/${t.vowel}/` : 'target'],
       textposition: 'top center',
-      textfont: { size: 16, color: contextColor(cid) },
-      marker: { symbol: 'x-thin-open', size: 22, color: contextColor(cid), line: { width: 4, color: contextColor(cid) } },
+      textfont: { size: 18, color: t.vowel ? vowelColor(t.vowel) : contextColor(cid) },
+      marker: { symbol: 'x-thin-open', size: 24, color: t.vowel ? vowelColor(t.vowel) : contextColor(cid), line: { width: 4, color: t.vowel ? vowelColor(t.vowel) : contextColor(cid) } },
       showlegend: false,
     } as Data);
   }
@@ -144,6 +152,8 @@ export function pcaFigure(series: TeachingSeries): Figure {
  * in), else the reward balance.
  */
 export function convergenceFigure(series: TeachingSeries): Figure {
+  const heard = [...series.bark.keys()].sort();
+  if (heard.length > 0) return barkFigure(series, heard);
   const keys = [...series.distance.keys()].sort();
   if (keys.length > 0) {
     const trace = (uid: string, k: string, what: string, s: { ticks: number[]; values: number[] }, line: object) =>
@@ -180,6 +190,56 @@ export function convergenceFigure(series: TeachingSeries): Figure {
       } as Data,
     ],
     layout: layout('Reward balance', axis('tick'), axis('good − bad'), 'convergence-balance'),
+  };
+}
+
+/** Median of the `window` values ending at each index (the trend line under the points). */
+export function runningMedian(values: readonly number[], window = 5): number[] {
+  return values.map((_, i) => {
+    const part = values.slice(Math.max(0, i - window + 1), i + 1).sort((a, b) => a - b);
+    const mid = part.length >> 1;
+    return part.length % 2 === 1 ? part[mid] : (part[mid - 1] + part[mid]) / 2;
+  });
+}
+
+/** The Bark under which an utterance sounds like its vowel (babbler.perceived_vowel's "close"). */
+export const CLOSE_BARK = 1;
+
+/**
+ * What the robot said, per target vowel: each utterance's distance (Bark) to it, thin, and the
+ * median of the last five, thick: the line a class watches fall below "sounds like it".
+ */
+function barkFigure(series: TeachingSeries, keys: string[]): Figure {
+  const data = keys.flatMap((k) => {
+    const s = series.bark.get(k)!;
+    return [
+      {
+        type: 'scatter',
+        mode: 'lines+markers',
+        uid: `dist-${k}`,
+        name: `/${k}/ each utterance`,
+        x: [...s.ticks],
+        y: [...s.values],
+        line: { color: vowelColor(k), width: 1 },
+        marker: { color: vowelColor(k), size: 5 },
+      } as Data,
+      {
+        type: 'scatter',
+        mode: 'lines',
+        uid: `est-${k}`,
+        name: `/${k}/ median of 5`,
+        x: [...s.ticks],
+        y: runningMedian(s.values),
+        line: { color: vowelColor(k), width: 5 },
+      } as Data,
+    ];
+  });
+  return {
+    data,
+    layout: layout('What the robot said: distance to the target', axis('tick'), axis('distance (Bark)', { rangemode: 'tozero' }), 'convergence-bark', {
+      shapes: [{ type: 'line', xref: 'paper', x0: 0, x1: 1, y0: CLOSE_BARK, y1: CLOSE_BARK, line: { color: COLORS.text, width: 2, dash: 'dash' } }],
+      annotations: [{ text: 'sounds like it', xref: 'paper', x: 1, xanchor: 'right', y: CLOSE_BARK, yanchor: 'bottom', showarrow: false, font: { size: 14 } }],
+    } as Partial<Layout>),
   };
 }
 
@@ -284,7 +344,8 @@ export interface VowelChartInput {
 
 export function vowelChartFigure({ tokens, vowels, voice, series }: VowelChartInput): Figure {
   const data: Data[] = [];
-  const order = vowels?.order ?? [...new Set(tokens.map((t) => t.vowel))];
+  // The five vowels a robot learns (the table's core ones), not the extras.
+  const order = vowels?.core ?? [...new Set(tokens.map((t) => t.vowel))];
   const mine = tokens.filter((t) => t.speaker === voice);
   const shown = mine.length > 0 ? mine : tokens;
   for (const v of order) {

@@ -5,8 +5,9 @@
  *   actions uttered in it, in order; the current action; the synthetic teacher's target
  *   (`target_pca`) per context. The robot recomputes its PCA as it goes, so older points were
  *   placed in the basis of their own tick.
- * - Convergence (Fig. 6.3 / 6.4): `TickState.distance` per target vowel over ticks (synthetic
- *   teacher), and the running reward balance (good − bad) over ticks (any teacher).
+ * - Convergence (Fig. 6.3 / 6.4): per target vowel, how far (Bark) what the robot *said* was from
+ *   it (`vowel_bark[target]`), and `TickState.distance` (unit HL box) with the learner's estimate
+ *   (synthetic teacher); the running reward balance (good − bad) over ticks (any teacher).
  * - The last utterance: its spectrum (`spectrum_db`) and formants, and the F1/F2 of the last
  *   few utterances for the vowel chart.
  *
@@ -44,6 +45,8 @@ export class TeachingSeries {
   distance = new Map<string, Series2>();
   /** Per key as `distance`: the learner's best action's distance after each judged tick. */
   estimate = new Map<string, Series2>();
+  /** Per target vowel: how far (Bark) what the robot said was from it (`vowel_bark[target]`). */
+  bark = new Map<string, Series2>();
   balance: Series2 = { ticks: [], values: [] };
   last: Utterance | null = null;
   recentFormants: { f1: number; f2: number; tick: number }[] = [];
@@ -89,6 +92,7 @@ export class TeachingSeries {
     this.targets.clear();
     this.distance.clear();
     this.estimate.clear();
+    this.bark.clear();
     this.balance = { ticks: [], values: [] };
     this.last = null;
     this.recentFormants = [];
@@ -126,6 +130,10 @@ export class TeachingSeries {
     }
     if (cid !== null && s.target_pca !== null && s.target_pca.length >= 2) {
       this.targets.set(cid, { x: s.target_pca[0], y: s.target_pca[1], vowel: s.target });
+    }
+    const said = s.target === null ? undefined : s.vowel_bark?.[s.target];
+    if (s.target !== null && said !== undefined) {
+      this.push2(TeachingSeries.entry(this.bark, s.target, () => ({ ticks: [], values: [] })), s.tick, said);
     }
     if (s.distance !== null) {
       const key = s.target ?? (cid === null ? '?' : `context ${cid}`);

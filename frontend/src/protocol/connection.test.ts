@@ -22,6 +22,7 @@ const welcome = {
   teacher: 'human',
   paused: false,
   max_message_bytes: 1 << 20,
+  turn_timeout: 3,
 };
 
 function setup(options: Partial<ConstructorParameters<typeof RobotConnection>[0]> = {}) {

@@ -256,8 +256,9 @@ export class RobotConnection {
     return this.sendJson({ type: 'teacher', ...teacher });
   }
 
-  sendPacing(mode: PacingMode, tickSeconds: number): boolean {
-    return this.sendJson({ type: 'pacing', mode, tick_seconds: tickSeconds });
+  /** `turnTimeout` (s) null leaves the server's wait for a reward as it is. */
+  sendPacing(mode: PacingMode, tickSeconds: number, turnTimeout: number | null = null): boolean {
+    return this.sendJson({ type: 'pacing', mode, tick_seconds: tickSeconds, ...(turnTimeout === null ? {} : { turn_timeout: turnTimeout }) });
   }
 
   /**

@@ -22,6 +22,10 @@ const state = {
   rewards: [{ utterance_id: 16, label: 'good', status: 'applied' }],
   reward_balance: 4,
   contexts: 2,
+  nearest_vowel: 'a',
+  nearest_bark: 0.8,
+  closeness: 'close',
+  vowel_bark: { a: 0.8, e: 3.1 },
 };
 
 function errorOf(text: string): ProtocolError {
@@ -55,6 +59,10 @@ describe('parseServerMessage', () => {
       rewards: [],
       reward_balance: 0,
       contexts: 0,
+      nearest_vowel: null,
+      nearest_bark: null,
+      closeness: null,
+      vowel_bark: null,
     });
     const ack = parseServerMessage('{"type":"ack","utterance_id":5,"label":"bad","status":"late"}');
     expect(ack).toEqual({ type: 'ack', utterance_id: 5, label: 'bad', status: 'late', request_id: null, context_id: null });

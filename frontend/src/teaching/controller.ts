@@ -9,23 +9,23 @@
  * (rewards.ts). While anything plays, and for the echo tail after, the microphone gate is shut
  * (micgate.ts).
  *
- * Start (from a click, the autoplay gesture): create or resume the AudioContext, make sure the
- * charts' plotly.js is loaded (it is usually loaded already, when the page was idle; parsing it
- * holds the main thread for most of a second, which must not happen while the robot's first
- * utterance plays), connect, and open the microphone when a microphone mode is chosen.
+ * Start (from a click, the autoplay gesture): create or resume the AudioContext, create a robot
+ * when the page has none to teach (the first visit), connect at once (plotly.js for the charts
+ * loads after the first tick), and open the microphone when a microphone mode is chosen.
  */
 import { startCapture, type Capture } from '../audio/capture';
 import { resumeContext, sharedAudioContext } from '../audio/context';
 import { AudioBlockedError, Player } from '../audio/player';
 import { TARGET_RATE } from '../audio/resampler';
-import { fetchAudio } from '../api/rest';
+import { fetchAudio, targetAudioUrl } from '../api/rest';
 import { tokens } from '../api/tokens';
 import { audioContextOptions, probe, pushCapped, type PlayProbe, type TeachingProbe } from '../diagnostics';
-import { loadPlotly } from '../plots/plotly';
+import { lastRobot } from './lastrobot';
 import { TeachingSeries } from '../plots/series';
 import { RobotConnection, type StateChange } from '../protocol/connection';
 import { KIND_UTTERANCE, type AudioFrame } from '../protocol/frames';
 import type { Label, PacingMode, TeacherMode, TickState, Vowel, Welcome } from '../protocol/messages';
+import { type Heard, VowelProgress } from './heard';
 import { MicGate, type GateReason, type GateResult, type MicMode } from './micgate';
 import {
   acknowledge,
@@ -33,6 +33,7 @@ import {
   connectionLost,
   describeEntry,
   expire,
+  forgetPlayed,
   initialRewardState,
   notePlayed,
   refused,
@@ -48,10 +49,12 @@ export interface SessionSettings {
   teacher: TeacherMode;
   pacing: PacingMode;
   tickSeconds: number;
+  /** Turn-taking: the longest wait for a reward after an utterance (s; null: the server's). */
+  turnTimeout: number | null;
 }
 
 export interface NowPlaying {
-  kind: 'utterance' | 'prompt' | 'gallery';
+  kind: 'utterance' | 'replay' | 'prompt' | 'gallery' | 'target';
   utteranceId: number;
   startedAt: number;
 }
@@ -79,6 +82,10 @@ export interface TeachingSnapshot {
   lastState: TickState | null;
   nowPlaying: NowPlaying | null;
   lastPlayed: NowPlaying | null;
+  /** Turn-taking: the utterance the robot waits a reward for, and until when (performance.now() ms). */
+  awaiting: { utteranceId: number; until: number } | null;
+  /** The vowel the person says they are teaching (the optional tag; null: none said). */
+  teachingVowel: string | null;
   rewards: RewardState;
   mic: MicSnapshot;
   audioBlocked: boolean;
@@ -97,17 +104,23 @@ const CLOSE_TEXT: Record<number, string> = {
   1013: 'The server is full right now; trying again…',
 };
 
+const LABEL_WORD: Record<Label, string> = { good: 'Good', none: 'None', bad: 'Bad' };
+
 function errorText(error: unknown): string {
   return error instanceof Error ? `${error.name}: ${error.message}` : String(error);
 }
 
 export class TeachingController {
   readonly series = new TeachingSeries();
+  /** Per vowel, how the utterances aimed at it come along (teaching/heard.ts). */
+  readonly progress = new VowelProgress();
+  private readonly heard = new Map<number, Heard>();
   readonly player: Player;
   private readonly gate = new MicGate('push-to-talk');
   private conn: RobotConnection | null = null;
   private capture: Capture | null = null;
   private pendingRms = 0;
+  private lastUtterance: { id: number; samples: Float32Array; rate: number } | null = null;
   private playToken = 0;
   private listeners = new Set<() => void>();
   private expireTimer: ReturnType<typeof setInterval> | undefined;
@@ -124,6 +137,8 @@ export class TeachingController {
       lastState: null,
       nowPlaying: null,
       lastPlayed: null,
+      awaiting: null,
+      teachingVowel: null,
       rewards: initialRewardState,
       mic: {
         mode: 'push-to-talk',
@@ -202,14 +217,30 @@ export class TeachingController {
    * Start teaching robot `robotId`. Call it from a click handler: it creates (or resumes) the
    * AudioContext inside the gesture, then connects and opens the microphone.
    */
-  async start(robotId: number): Promise<void> {
+  async start(robot: number | (() => Promise<number>)): Promise<void> {
     const ctx = this.context(); // first, synchronously: inside the user gesture
     const unlocked = resumeContext(ctx, { timeoutMs: 1500 });
     this.stop();
+    let robotId: number;
+    if (typeof robot === 'number') robotId = robot;
+    else {
+      // A robot made for this click (the first visit): the sound is already unlocked above.
+      this.set({ connection: { state: 'connecting', attempt: 0 }, lastError: null });
+      try {
+        robotId = await robot();
+      } catch (error) {
+        this.set({ connection: { state: 'closed', attempt: 0 } });
+        this.fail(`Could not create a robot: ${error instanceof Error ? error.message : String(error)}`);
+        return;
+      }
+    }
+    lastRobot.remember(robotId);
     const conn = new RobotConnection({ robotId, token: tokens.tokenFor(robotId) ?? undefined });
     this.conn = conn;
     this.set({ robotId, welcome: null, session: null, lastState: null, lastError: null, rewards: connectionLost(this.snap.rewards) });
     this.series.clear();
+    this.progress.clear();
+    this.heard.clear();
     this.set({ seriesVersion: this.series.version });
     conn.on('state', (change) => {
       if (this.conn !== conn) return;
@@ -222,10 +253,11 @@ export class TeachingController {
     });
     conn.on('welcome', (w) => {
       if (this.probe) this.probe.welcome = w;
-      this.set({ welcome: w, session: { paused: w.paused, teacher: w.teacher, pacing: w.pacing, tickSeconds: w.tick_seconds }, lastError: null });
+      this.set({ welcome: w, session: { paused: w.paused, teacher: w.teacher, pacing: w.pacing, tickSeconds: w.tick_seconds, turnTimeout: w.turn_timeout }, lastError: null });
     });
     conn.on('status', (s) => {
-      this.set({ session: { paused: s.paused, teacher: s.teacher, pacing: s.pacing, tickSeconds: s.tick_seconds } });
+      this.set({ session: { paused: s.paused, teacher: s.teacher, pacing: s.pacing, tickSeconds: s.tick_seconds, turnTimeout: s.turn_timeout } });
+      if (s.pacing !== 'turn-taking') this.set({ awaiting: null });
       if (s.message) this.announce(s.message);
     });
     conn.on('tick', (s) => this.onTick(s));
@@ -254,8 +286,8 @@ export class TeachingController {
       this.set({ lastError: `${e.name}: ${e.message}` });
     });
     this.set({ connection: { state: 'connecting', attempt: 0 } });
-    await Promise.race([loadPlotly().catch(() => undefined), new Promise((resolve) => setTimeout(resolve, 5000))]);
-    if (this.conn !== conn) return; // stopped, or another robot started, meanwhile
+    // The charts (plotly.js) load once the first tick is in (components/Plots.tsx): its parse
+    // never delays the first babble.
     conn.connect();
     clearInterval(this.expireTimer);
     this.expireTimer = setInterval(() => this.setRewards(expire(this.snap.rewards, performance.now())), 500);
@@ -299,13 +331,40 @@ export class TeachingController {
       });
     }
     this.series.push(s);
+    if (s.utterance_id !== null && s.nearest_vowel !== null) {
+      this.heard.set(s.utterance_id, s);
+      if (this.heard.size > 200) this.heard.delete(this.heard.keys().next().value as number);
+      // What it was aimed at: the synthetic teacher's target, else the vowel the person teaches.
+      this.progress.add(s.target ?? (this.snap.session?.teacher === 'human' ? this.snap.teachingVowel : null), s);
+    }
     this.set({ lastState: s, seriesVersion: this.series.version });
   }
 
   private onAudio(frame: AudioFrame): void {
     if (frame.samples.length === 0) return;
     const kind = frame.kind === KIND_UTTERANCE ? 'utterance' : 'prompt';
+    if (kind === 'utterance') this.lastUtterance = { id: frame.utteranceId, samples: frame.samples, rate: frame.sampleRate };
     this.play(frame.samples, frame.sampleRate, kind, frame.utteranceId, frame.kind);
+  }
+
+  /** What utterance `id` sounded like (its tick state's nearest vowel), once its state is in. */
+  heardOf(id: number): Heard | null {
+    return this.heard.get(id) ?? null;
+  }
+
+  /** The vowel the person is teaching (null: not said); the progress strip counts toward it. */
+  setTeachingVowel(vowel: string | null): void {
+    this.set({ teachingVowel: vowel });
+  }
+
+  /** Play the robot's last utterance again (button or R); a reward then names it. */
+  replay(): void {
+    const last = this.lastUtterance;
+    if (last === null) {
+      this.announce('Nothing to replay yet: the robot has not spoken.');
+      return;
+    }
+    void this.play(last.samples, last.rate, 'replay', last.id, KIND_UTTERANCE);
   }
 
   private play(samples: Float32Array, rate: number, kind: NowPlaying['kind'], utteranceId: number, probeKind: number): Promise<void> {
@@ -328,8 +387,15 @@ export class TeachingController {
           if (token !== this.playToken) return;
           this.gate.setRobotPlaying(true, at);
           const now: NowPlaying = { kind, utteranceId, startedAt: at };
-          if (kind === 'utterance') this.setRewards(notePlayed(this.snap.rewards, utteranceId, at));
-          this.set({ nowPlaying: now, lastPlayed: now, audioBlocked: false });
+          if (kind === 'utterance' || kind === 'replay') this.setRewards(notePlayed(this.snap.rewards, utteranceId, at));
+          if (kind === 'gallery') this.setRewards(forgetPlayed(this.snap.rewards));
+          const session = this.snap.session;
+          if (kind === 'utterance' && session?.pacing === 'turn-taking' && session.teacher === 'human') {
+            // The server waits max(turn timeout, tick) from when it spoke: about when it starts here.
+            const wait = Math.max(session.turnTimeout ?? 0, session.tickSeconds) * 1000;
+            this.set({ awaiting: { utteranceId, until: at + wait } });
+          }
+          this.set({ nowPlaying: now, lastPlayed: kind === 'target' ? this.snap.lastPlayed : now, audioBlocked: false });
         },
       })
       .then((report) => {
@@ -357,6 +423,13 @@ export class TeachingController {
       this.announce('The synthetic teacher is rewarding the robot: choose “You” as the teacher to reward it yourself.');
       return;
     }
+    const playing = this.snap.nowPlaying;
+    if (playing?.kind === 'gallery' || playing?.kind === 'target') {
+      const what = playing.kind === 'gallery' ? `context ${playing.utteranceId} from the gallery` : 'the target vowel';
+      if (this.probe) pushCapped(this.probe.clicks, { label, at, source, outcome: playing.kind, utteranceId: null });
+      this.announce(`${LABEL_WORD[label]} not sent: you are hearing ${what}, not the robot. Reward the robot's own babbling (Replay it with R).`);
+      return;
+    }
     const r = click(this.snap.rewards, label, at);
     if (this.probe) {
       pushCapped(this.probe.clicks, {
@@ -371,6 +444,7 @@ export class TeachingController {
       if (r.outcome.reason !== 'double click') this.announce(`${label}: ${r.outcome.reason}`);
       return;
     }
+    if (this.snap.awaiting?.utteranceId === r.outcome.utteranceId) this.set({ awaiting: null });
     const requestId = this.conn?.sendReward(r.outcome.utteranceId, label) ?? null;
     const next = sent(r.state, r.outcome.key, requestId);
     this.setRewards(next);
@@ -396,8 +470,8 @@ export class TeachingController {
     return ok;
   }
 
-  setPacing(mode: PacingMode, tickSeconds: number): boolean {
-    const ok = this.conn?.sendPacing(mode, tickSeconds) ?? false;
+  setPacing(mode: PacingMode, tickSeconds: number, turnTimeout: number | null = null): boolean {
+    const ok = this.conn?.sendPacing(mode, tickSeconds, turnTimeout) ?? false;
     if (!ok) this.fail('Not connected: press Start first.');
     return ok;
   }
@@ -467,17 +541,22 @@ export class TeachingController {
     }
   }
 
-  // ---------------------------------------------------------------- gallery
+  // ---------------------------------------------------------------- gallery, target
   /** Fetch a WAV from the server, decode it and play it through the player. */
-  async playUrl(url: string, robotId: number, contextId: number): Promise<void> {
+  async playUrl(url: string, robotId: number | null, contextId: number, kind: 'gallery' | 'target' = 'gallery'): Promise<void> {
     const ctx = this.context();
     await resumeContext(ctx, { timeoutMs: 1500 });
     try {
       const bytes = await fetchAudio(url, robotId);
       const buffer = await ctx.decodeAudioData(bytes);
-      await this.play(buffer.getChannelData(0), buffer.sampleRate, 'gallery', contextId, -1);
+      await this.play(buffer.getChannelData(0), buffer.sampleRate, kind, contextId, kind === 'gallery' ? -1 : -2);
     } catch (error) {
-      this.fail(`Could not play context ${contextId}: ${errorText(error)}`);
+      this.fail(`Could not play ${kind === 'gallery' ? `context ${contextId}` : 'the target'}: ${errorText(error)}`);
     }
+  }
+
+  /** "Hear the target": `vowel` said by the robot's own mouth, in its voice. */
+  playTarget(vowel: string, voice: string): Promise<void> {
+    return this.playUrl(targetAudioUrl(vowel, voice), null, 0, 'target');
   }
 }

@@ -27,6 +27,8 @@ describe('keyAction', () => {
     expect(keyAction(key('z', { ctrlKey: true }))).toEqual({ action: { kind: 'undo' }, preventDefault: true });
     expect(keyAction(key('z', { metaKey: true })).action).toEqual({ kind: 'undo' });
     expect(keyAction(key('p')).action).toEqual({ kind: 'pause' });
+    expect(keyAction(key('r')).action).toEqual({ kind: 'replay' });
+    expect(keyAction(key('r', { ctrlKey: true })).action).toBeNull(); // Ctrl+R stays the browser's reload
     expect(keyAction(key('g')).preventDefault).toBe(true);
   });
 

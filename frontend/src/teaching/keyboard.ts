@@ -4,6 +4,7 @@
  *   G / N / B      reward the utterance just heard: Good / None / Bad
  *   U, Ctrl+Z      undo the last reward (⌘Z on a Mac)
  *   P              pause / resume the robot
+ *   R              replay the robot's last utterance (a reward then names it)
  *   Space (hold)   push-to-talk: the microphone is sent while Space is held
  *
  * Rules:
@@ -20,7 +21,12 @@
  */
 import type { Label } from '../protocol/messages';
 
-export type KeyAction = { kind: 'reward'; label: Label } | { kind: 'undo' } | { kind: 'pause' } | { kind: 'talk'; down: boolean };
+export type KeyAction =
+  | { kind: 'reward'; label: Label }
+  | { kind: 'undo' }
+  | { kind: 'pause' }
+  | { kind: 'replay' }
+  | { kind: 'talk'; down: boolean };
 
 export interface KeyTarget {
   tagName?: string;
@@ -48,7 +54,7 @@ export interface KeyDecision {
 }
 
 /** What each shortcut is shown as, on its button. */
-export const SHORTCUT_LABELS = { good: 'G', none: 'N', bad: 'B', undo: 'U', pause: 'P', talk: 'Space' } as const;
+export const SHORTCUT_LABELS = { good: 'G', none: 'N', bad: 'B', undo: 'U', pause: 'P', replay: 'R', talk: 'Space' } as const;
 
 const LETTERS: Record<string, KeyAction> = {
   g: { kind: 'reward', label: 'good' },
@@ -56,6 +62,7 @@ const LETTERS: Record<string, KeyAction> = {
   b: { kind: 'reward', label: 'bad' },
   u: { kind: 'undo' },
   p: { kind: 'pause' },
+  r: { kind: 'replay' },
 };
 
 /** Input types that take a typed value (everything but buttons, checkboxes, radios, range, colour, file). */

@@ -1,6 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import type { RewardAck, UndoAck } from '../protocol/messages';
 import {
+  forgetPlayed,
+  heardAt,
   acknowledge,
   canUndo,
   click,
@@ -46,7 +48,7 @@ describe('reward clicks', () => {
   it('name the latest played utterance', () => {
     let s = notePlayed(initialRewardState, 16, 0);
     s = notePlayed(s, 17, 1000);
-    const r = click(s, 'good', 1200);
+    const r = click(s, 'good', 1300);
     expect(r.outcome).toEqual({ kind: 'send', key: 1, utteranceId: 17, label: 'good' });
     expect(r.state.entries).toMatchObject([{ utteranceId: 17, label: 'good', status: 'pending', requestId: null }]);
   });
@@ -137,7 +139,7 @@ describe('reward states', () => {
 describe('undo', () => {
   it('is available for the newest acknowledged reward of this connection only', () => {
     let s = initialRewardState;
-    expect(undoTarget(s)).toBe('no reward to undo');
+    expect(undoTarget(s)).toBe('no reward left to undo');
     s = rewarded(s, 17, 0, 1);
     expect(undoTarget(s)).toBe('wait for the answer to the last reward');
     s = acknowledge(s, ack(17, 1));
@@ -165,7 +167,7 @@ describe('undo', () => {
     s = undoAcknowledged(s, undoAck(17, true, 2));
     expect(s.entries[0].status).toBe('undone');
     expect(s.lastUndo).toEqual({ utteranceId: 17, undone: true, reason: 'undone' });
-    expect(describeEntry(s.entries[0])).toBe('Good → utterance #17 ↶ undone');
+    expect(describeEntry(s.entries[0])).toBe('Good → utterance #17 ↶ undone (struck from the history and the balance; the robot keeps what it learned)');
     expect(click(s, 'bad', 4000).outcome).toMatchObject({ kind: 'send', utteranceId: 17, label: 'bad' });
   });
 
@@ -186,5 +188,38 @@ describe('undo', () => {
     const expired = expire(waiting, 8000);
     expect(expired.undo).toBeNull();
     expect(expired.lastUndo?.reason).toBe('no answer from the server');
+  });
+});
+
+describe('what a click names', () => {
+  it('a click right after a new utterance starts is for the one before; a replay makes it current again', () => {
+    let s = notePlayed(initialRewardState, 9, 0);
+    s = notePlayed(s, 10, 3500);
+    expect(heardAt(s, 3600)).toBe(9); // 100 ms into #10: a reaction to #9
+    expect(heardAt(s, 3750)).toBe(10);
+    s = notePlayed(s, 9, 5000); // Replay of #9
+    expect(heardAt(s, 5600)).toBe(9);
+    expect(click(s, 'good', 5600).outcome).toMatchObject({ kind: 'send', utteranceId: 9 });
+  });
+
+  it('nothing is the utterance just heard after a gallery clip', () => {
+    const s = forgetPlayed(notePlayed(initialRewardState, 4, 0));
+    expect(heardAt(s, 2000)).toBeNull();
+    expect(click(s, 'good', 2000).outcome).toEqual({ kind: 'ignored', reason: 'nothing to reward yet' });
+  });
+});
+
+describe('multi-level undo', () => {
+  it('takes back the rewards newest first, one per press', () => {
+    let s = acknowledge(rewarded(initialRewardState, 17, 0, 1), ack(17, 1));
+    s = acknowledge(rewarded(s, 18, 2000, 2), ack(18, 2));
+    let r = requestUndo(s, 3000);
+    expect(r.outcome).toMatchObject({ kind: 'send', utteranceId: 18 });
+    s = undoAcknowledged(undoSent(r.state, 3), undoAck(18, true, 3));
+    r = requestUndo(s, 3100);
+    expect(r.outcome).toMatchObject({ kind: 'send', utteranceId: 17 });
+    s = undoAcknowledged(undoSent(r.state, 4), undoAck(17, true, 4));
+    expect(s.entries.map((e) => e.status)).toEqual(['undone', 'undone']);
+    expect(undoTarget(s)).toBe('no reward left to undo');
   });
 });

@@ -1,9 +1,12 @@
 /**
  * The teacher's rewards, as a pure state machine (no DOM, no socket: the caller sends).
  *
- * - A click names **the latest utterance that started playing** on this page (not the latest
- *   one announced by the server: the teacher rewards what they heard). Before any has played, a
- *   click is ignored ("nothing to reward yet").
+ * - A click names **the utterance playing, or the one that last finished** on this page (not the
+ *   latest one announced by the server: the teacher rewards what they heard); a replay counts as
+ *   hearing it again. A click within `onsetGraceMs` of a new utterance's start is a reaction to
+ *   the one before (a person needs a quarter of a second to press after deciding), so it names
+ *   that one. Before any has played, or after a gallery clip (`forgetPlayed`), a click is
+ *   ignored ("nothing to reward yet").
  * - **Debounce**: a click less than `debounceMs` after the last accepted one is ignored as a
  *   double click, whatever its label: in continuous pacing a new utterance may start between
  *   the two clicks of a double click, which must not reward two utterances.
@@ -13,9 +16,9 @@
  *   request id), then the ack's status (`applied`, `late`, `duplicate`, `unknown`); `failed`
  *   when it could not be sent, when no ack came within `ackTimeoutMs`, or when the connection
  *   dropped before the ack.
- * - **Undo** takes back the newest reward sent on the current connection (the server undoes
- *   "the newest applied reward this page gave"), once it is acknowledged as applied, and not
- *   while another undo is on its way. (`late`, `duplicate` and `unknown` rewards were only
+ * - **Undo** takes back the newest reward sent on the current connection that is not undone yet
+ *   (the server undoes "the newest applied reward this page gave"), once it is acknowledged as
+ *   applied, and not while another undo is on its way; pressed again, the one before, and so on. (`late`, `duplicate` and `unknown` rewards were only
  *   recorded, never applied: there is nothing to undo.) A new connection starts a new epoch: rewards of the
  *   old one can no longer be undone.
  */
@@ -47,6 +50,8 @@ export interface UndoState {
 
 export interface RewardState {
   lastPlayed: { utteranceId: number; at: number } | null;
+  /** The utterance heard before `lastPlayed` (for a click right after a new one starts). */
+  previousPlayed: { utteranceId: number; at: number } | null;
   /** Newest last, at most `keep`. */
   entries: RewardEntry[];
   lastClickAt: number | null;
@@ -59,14 +64,17 @@ export interface RewardState {
 
 export interface RewardOptions {
   debounceMs: number;
+  /** A click this soon after a new utterance started names the one before (ms). */
+  onsetGraceMs: number;
   ackTimeoutMs: number;
   keep: number;
 }
 
-export const DEFAULT_REWARD_OPTIONS: RewardOptions = { debounceMs: 350, ackTimeoutMs: 5000, keep: 20 };
+export const DEFAULT_REWARD_OPTIONS: RewardOptions = { debounceMs: 350, onsetGraceMs: 250, ackTimeoutMs: 5000, keep: 20 };
 
 export const initialRewardState: RewardState = {
   lastPlayed: null,
+  previousPlayed: null,
   entries: [],
   lastClickAt: null,
   undo: null,
@@ -87,9 +95,23 @@ function update(state: RewardState, key: number, change: Partial<RewardEntry>): 
   return { ...state, entries: state.entries.map((e) => (e.key === key ? { ...e, ...change } : e)) };
 }
 
-/** An utterance started playing (robot utterances only: prompts cannot be rewarded). */
+/** An utterance started playing, or was replayed (robot utterances only: prompts cannot be rewarded). */
 export function notePlayed(state: RewardState, utteranceId: number, now: number): RewardState {
-  return { ...state, lastPlayed: { utteranceId, at: now } };
+  const previous = state.lastPlayed !== null && state.lastPlayed.utteranceId !== utteranceId ? state.lastPlayed : state.previousPlayed;
+  return { ...state, lastPlayed: { utteranceId, at: now }, previousPlayed: previous };
+}
+
+/** Something else was heard since (a gallery clip): no utterance is the one just heard. */
+export function forgetPlayed(state: RewardState): RewardState {
+  return state.lastPlayed === null ? state : { ...state, lastPlayed: null, previousPlayed: null };
+}
+
+/** The utterance a click at `now` names (see the module comment), or null. */
+export function heardAt(state: RewardState, now: number, options: RewardOptions = DEFAULT_REWARD_OPTIONS): number | null {
+  const last = state.lastPlayed;
+  if (last === null) return null;
+  if (now - last.at < options.onsetGraceMs && state.previousPlayed !== null) return state.previousPlayed.utteranceId;
+  return last.utteranceId;
 }
 
 /** A Good / None / Bad click (or key) at time `now`. */
@@ -99,18 +121,18 @@ export function click(
   now: number,
   options: RewardOptions = DEFAULT_REWARD_OPTIONS,
 ): { state: RewardState; outcome: ClickOutcome } {
-  const played = state.lastPlayed;
-  if (played === null) return { state, outcome: { kind: 'ignored', reason: 'nothing to reward yet' } };
+  const heard = heardAt(state, now, options);
+  if (heard === null) return { state, outcome: { kind: 'ignored', reason: 'nothing to reward yet' } };
   if (state.lastClickAt !== null && now - state.lastClickAt < options.debounceMs) {
     return { state, outcome: { kind: 'ignored', reason: 'double click' } };
   }
-  if (state.entries.some((e) => e.utteranceId === played.utteranceId && LIVE.has(e.status))) {
+  if (state.entries.some((e) => e.utteranceId === heard && LIVE.has(e.status))) {
     return { state, outcome: { kind: 'ignored', reason: 'already rewarded' } };
   }
   const entry: RewardEntry = {
     key: state.nextKey,
     requestId: null,
-    utteranceId: played.utteranceId,
+    utteranceId: heard,
     label,
     status: 'pending',
     clickedAt: now,
@@ -177,9 +199,9 @@ export function connectionLost(state: RewardState): RewardState {
 /** The entry an undo would take back, or why there is none. */
 export function undoTarget(state: RewardState): RewardEntry | string {
   if (state.undo !== null) return 'an undo is already on its way';
-  const sentHere = state.entries.filter((e) => e.epoch === state.epoch && e.requestId !== null);
+  const sentHere = state.entries.filter((e) => e.epoch === state.epoch && e.requestId !== null && e.status !== 'undone');
   const newest = sentHere[sentHere.length - 1];
-  if (newest === undefined) return 'no reward to undo';
+  if (newest === undefined) return 'no reward left to undo';
   if (newest.status === 'pending') return 'wait for the answer to the last reward';
   if (newest.status !== 'applied') return 'the last reward was not applied';
   return newest;
@@ -237,7 +259,7 @@ export function describeEntry(entry: RewardEntry): string {
     case 'unknown':
       return `${head} ✗ the robot does not know this utterance`;
     case 'undone':
-      return `${head} ↶ undone`;
+      return `${head} ↶ undone (struck from the history and the balance; the robot keeps what it learned)`;
     case 'failed':
       return `${head} ✗ failed${entry.note ? `: ${entry.note}` : ''}`;
   }

@@ -80,7 +80,7 @@ def _edit_manifest(brain: bytes, edit: Callable[[dict], None]) -> bytes:
 
 def test_the_untouched_file_imports(school) -> None:
     client, _, brain = school
-    assert client.post("/api/robots/import", content=brain).status_code == 201
+    assert client.post("/api/robots/import", params={"name": "Ada again"}, content=brain).status_code == 201
 
 
 @settings(max_examples=150, deadline=None, database=None, suppress_health_check=list(HealthCheck))

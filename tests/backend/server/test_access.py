@@ -151,7 +151,7 @@ def test_host_only_routes(classroom: TestClient) -> None:
     for method, path, kwargs in [("get", "/api/robots", {}), ("get", "/api/host/robots", {}),
                                  ("get", "/api/host/metrics", {}),
                                  ("post", f"/api/robots/{robot['id']}/token", {}),
-                                 ("post", "/api/robots/import", {"content": exported.content})]:
+                                 ("post", "/api/robots/import?name=Ada%20copy", {"content": exported.content})]:
         call = getattr(classroom, method)
         assert call(path, **kwargs).status_code == 401, path
         assert call(path, headers=bearer(robot["token"]), **kwargs).status_code == 403, path

@@ -106,7 +106,7 @@ def test_export_of_a_live_robot_checkpoints_first(client: TestClient, robot: int
         ticks = live_session(client, robot).brain.tick_count
         exported = client.get(f"/api/robots/{robot}/brain")
         assert exported.status_code == 200
-        copy = client.post("/api/robots/import", content=exported.content).json()
+        copy = client.post("/api/robots/import", params={"name": "copy"}, content=exported.content).json()
         assert copy["ticks"] >= ticks
         with connect(copy["id"]) as twin:
             twin.hello()

@@ -43,7 +43,6 @@ def test_create_list_get_delete_robot(client: TestClient) -> None:
     ({"name": "   "}, "name"),
     ({"name": "Ada", "seed": -1}, "seed"),
     ({"name": "Ada", "colour": "blue"}, "colour"),
-    ({}, "name"),
 ])
 def test_create_robot_refuses_bad_fields_with_422(client: TestClient, body: dict, field: str) -> None:
     response = client.post("/api/robots", json=body)
@@ -192,3 +191,29 @@ def test_openapi_documents_the_routes(client: TestClient) -> None:
 
 def test_health_still_answers(client: TestClient) -> None:
     assert client.get("/api/health").json()["status"] == "ok"
+
+
+def test_robot_names_are_unique_and_a_nameless_robot_gets_a_friendly_one(client: TestClient, robot: int) -> None:
+    taken = client.get(f"/api/robots/{robot}").json()["name"]
+    again = client.post("/api/robots", json={"name": f"  {taken.upper()} "})
+    assert again.status_code == 409 and "exists already" in again.json()["detail"]
+    first, second = (client.post("/api/robots", json={}).json() for _ in range(2))
+    assert first["name"] != second["name"] and all(len(r["name"].split()) == 2 for r in (first, second))
+    # A re-import of the same file asks for a new name; with one it is a second robot.
+    brain = client.get(f"/api/robots/{robot}/brain").content
+    refused = client.post("/api/robots/import", content=brain)
+    assert refused.status_code == 409 and taken in refused.json()["detail"]
+    assert client.post("/api/robots/import", params={"name": "Twin"}, content=brain).json()["name"] == "Twin"
+
+
+def test_a_target_vowel_is_heard_in_the_robots_own_voice(client: TestClient) -> None:
+    from babbler.body import Body
+
+    response = client.get("/api/vowels/a/audio.wav", params={"voice": "woman"})
+    assert response.status_code == 200 and response.headers["content-type"] == "audio/wav"
+    audio, rate = soundfile.read(io.BytesIO(response.content))
+    body = Body("woman")
+    expected = body.utter(body.target_action("a"), seed=0)
+    assert rate == body.sample_rate and audio.shape == expected.shape
+    assert np.max(np.abs(audio - expected)) < 1e-4  # the mouth's own /a/, 16-bit
+    assert client.get("/api/vowels/zz/audio.wav").status_code == 404

@@ -88,6 +88,35 @@ def access_lines(settings: Settings, host_token: str, token_from_env: bool) -> l
     return lines
 
 
+def bind_socket(host: str, port: int) -> socket.socket:
+    """A listening TCP socket on ``host:port`` (what uvicorn would bind), before anything is printed.
+
+    Raises:
+        OSError: the port is taken, or the address is not this machine's.
+    """
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    try:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        sock.bind((host, port))
+        sock.listen(2048)
+    except OSError:
+        sock.close()
+        raise
+    sock.set_inheritable(True)
+    return sock
+
+
+def bind_error_text(host: str, port: int, error: OSError) -> str:
+    """What ``babbler serve`` says when it cannot listen on ``host:port``."""
+    import errno
+
+    if error.errno == errno.EADDRINUSE:
+        return (f"babbler serve: port {port} on {host} is already in use (another babbler serve, or another "
+                f"program). Stop it, or choose another port: babbler serve --port {port + 1}")
+    return f"babbler serve: cannot listen on {host}:{port}: {error.strerror or error}"
+
+
 def run(args: argparse.Namespace) -> int:
     import uvicorn
 
@@ -106,11 +135,19 @@ def run(args: argparse.Namespace) -> int:
     babbler_log.addHandler(handler)
     babbler_log.setLevel(logging.INFO)
     babbler_log.propagate = False
+    try:
+        listening = bind_socket(settings.host, settings.port)
+    except OSError as error:
+        print(bind_error_text(settings.host, settings.port, error), file=sys.stderr, flush=True)
+        return 2
+    # The banner only once the port is ours.
     print(f"Babbler on http://{settings.host}:{settings.port}  (database {settings.db_path})", flush=True)
     for line in access_lines(settings, settings.host_token or "", token_from_env):
         print(line, flush=True)
     # No per-message deflate: the frames are mostly PCM audio, which deflate barely shrinks at a real CPU cost
     # (with thirty pages it was a sixth of the server's time). A message over ws_max_size closes the socket (1009).
-    uvicorn.run(create_app(settings), host=settings.host, port=settings.port, log_level="info",
-                ws_max_size=max(1024 * 1024, 4 * settings.max_message_bytes), ws_per_message_deflate=False)
+    config = uvicorn.Config(create_app(settings), host=settings.host, port=settings.port, log_level="info",
+                            ws_max_size=max(1024 * 1024, 4 * settings.max_message_bytes),
+                            ws_per_message_deflate=False)
+    uvicorn.Server(config).run(sockets=[listening])
     return 0

@@ -81,6 +81,7 @@ import numpy as np
 from babbler.brain.brain import RewardOutcome, TickResult
 from babbler.brain.clock import RealClock
 from babbler.brain.progress import Progress
+from babbler.perceived_vowel import nearest_vowel
 from babbler.brain.session import Pacing, TeachingSession
 from babbler.server.durability import WalSync
 from babbler.server.ledger import reward_tally
@@ -169,6 +170,7 @@ class LiveSession:
         self.teacher_options: dict[str, Any] = {"vowels": list(DEFAULT_VOWELS), "error": 0.0, "abstain": 0.0}
         self._adopt(loop)
         self._latency_from: float | None = None  # perf_counter of the reward whose next utterance is due
+        self._ticked = False  # the session has ticked once
         self._wake = asyncio.Event()
         self._states: asyncio.Queue[tuple[TickResult, dict[str, Any], float] | None] = asyncio.Queue()
         self._task: asyncio.Task | None = None
@@ -306,11 +308,13 @@ class LiveSession:
         return Welcome(robot_id=self.robot.id, name=self.robot.name, learner=self.robot.learner,
                        voice=self.robot.voice, sample_rate=self.body.sample_rate,
                        tick_seconds=self.pacing.tick_seconds, pacing=self.pacing.mode, teacher=self.teacher_mode,
-                       paused=self.paused, max_message_bytes=self.settings.max_message_bytes)
+                       paused=self.paused, max_message_bytes=self.settings.max_message_bytes,
+                       turn_timeout=self.pacing.turn_timeout)
 
     def status(self, message: str = "") -> StatusMessage:
         return StatusMessage(paused=self.paused, teacher=self.teacher_mode, pacing=self.pacing.mode,
-                             tick_seconds=self.pacing.tick_seconds, message=message)
+                             tick_seconds=self.pacing.tick_seconds, message=message,
+                             turn_timeout=self.pacing.turn_timeout)
 
     def broadcast(self, text: str) -> None:
         for peer in list(self.peers):
@@ -387,8 +391,16 @@ class LiveSession:
         return sent
 
     def _compute_tick(self) -> tuple[TickResult, dict[str, Any]]:
-        """One tick of the loop (worker thread, under the lock), and what its state shows then."""
+        """One tick of the loop (worker thread, under the lock), and what its state shows then.
+
+        The session's first tick is usually silent (the robot meets the page's first context); with
+        the person teaching, the next one follows at once, so the first babble comes a tick sooner.
+        """
+        first = not self._ticked
+        self._ticked = True
         tick = self.loop.step(checkpoint=False)
+        if first and tick.audio is None and self.loop.teacher is self.human:
+            self.loop.next_at = min(self.loop.next_at, tick.time)
         vowel, target, estimate = teacher_target(self.loop.teacher, self.brain, tick)
         progress = self.progress
         return tick, {
@@ -457,6 +469,9 @@ class LiveSession:
             spectrum = log_spectrum(tick.audio, self.body.sample_rate)
         judgement = tick.judgement
         estimate = view["estimate_distance"]
+        heard = None
+        if tick.audio is not None and tick.hl is not None:
+            heard = nearest_vowel(tick.hl["f1"], tick.hl["f2"], self.robot.voice)
         return TickState(
             tick=tick.tick,
             time=round(tick.time - self.opened_at, 4),
@@ -476,6 +491,10 @@ class LiveSession:
             rewards=view["rewards"],
             reward_balance=view["reward_balance"],
             contexts=view["contexts"],
+            nearest_vowel=None if heard is None else heard.vowel,
+            nearest_bark=None if heard is None else round(heard.distance, 3),
+            closeness=None if heard is None else heard.closeness,
+            vowel_bark=None if heard is None else {k: round(v, 3) for k, v in heard.distances.items()},
         )
 
     # --------------------------------------------------------- page actions
@@ -590,12 +609,15 @@ class LiveSession:
         session_id = self.store.start_session(self.robot.id, teacher=mode, config=config)
         self.loop.set_teacher(teacher, config, session_id)
 
-    async def set_pacing(self, mode: str, tick_seconds: float) -> None:
-        """Change how ticks follow each other (the loop's rule: :meth:`TeachingSession.set_pacing`)."""
+    async def set_pacing(self, mode: str, tick_seconds: float, turn_timeout: float | None = None) -> None:
+        """Change how ticks follow each other (the loop's rule: :meth:`TeachingSession.set_pacing`);
+        ``turn_timeout`` (s) None keeps the current one."""
+        timeout = self.pacing.turn_timeout if turn_timeout is None else turn_timeout
         async with self.lock:
-            self.loop.set_pacing(Pacing(mode=mode, tick_seconds=tick_seconds, turn_timeout=self.settings.turn_timeout))
+            self.loop.set_pacing(Pacing(mode=mode, tick_seconds=tick_seconds, turn_timeout=timeout))
         self._wake.set()
-        self.broadcast(self.status(f"pacing: {mode}, {tick_seconds:g} s").model_dump_json())
+        wait = f", waits up to {timeout:g} s for a reward" if mode == "turn-taking" else ""
+        self.broadcast(self.status(f"pacing: {mode}, {tick_seconds:g} s{wait}").model_dump_json())
 
     def hear(self, samples: np.ndarray, sample_rate: int, echo: bool) -> None:
         """Microphone audio from a page (human teacher only; a synthetic teacher owns the air).

@@ -38,6 +38,7 @@ from babbler.server.deps import (
 from babbler.brain.checkpoint import checkpoint_tree
 from babbler.server.live.hub import LiveHub
 from babbler.server.metrics import Metrics
+from babbler.server.names import friendly_name, name_taken
 from babbler.server.models import RobotCreate, RobotCreated, RobotPublic, RobotsPublic, TokenIssued
 from babbler.server.settings import Settings
 from babbler.store import BrainFileError, NotFoundError, Robot, Store
@@ -81,8 +82,19 @@ def _room_for_one_more(store: Store, settings: Settings, metrics: Metrics) -> No
             "(or start the server with a higher BABBLER_MAX_ROBOTS)"))
 
 
+def _free_name(store: Store, name: str | None) -> str:
+    """``name``, or a friendly free one when None; a 409 when another robot has it (case aside)."""
+    taken = [robot.name for robot in store.list_robots()]
+    if name is None:
+        return friendly_name(taken)
+    if name_taken(name, taken):
+        raise HTTPException(status_code=409, detail=f"a robot named {name!r} exists already: choose another name")
+    return name
+
+
 @router.post("", status_code=status.HTTP_201_CREATED, responses={
-    400: {"description": "the body is not JSON"}, 409: {"description": "the server holds its maximum number of robots"},
+    400: {"description": "the body is not JSON"},
+    409: {"description": "the server holds its maximum number of robots, or the name is taken"},
     **_ACCESS_RESPONSES},
     # No token is needed unless creation is reserved to the host: the empty requirement says so.
     openapi_extra={"security": [{}, {"token": []}, {"token_query": []}]})
@@ -97,7 +109,8 @@ def create_robot(body: RobotCreate, store: StoreDep, hub: HubDep, access: Access
     brain = Brain.create(config)
     with _creating:
         _room_for_one_more(store, settings, metrics)
-        robot_id = store.create_robot(body.name, learner=body.learner, voice=body.voice, config=config.to_dict())
+        name = _free_name(store, body.name)
+        robot_id = store.create_robot(name, learner=body.learner, voice=body.voice, config=config.to_dict())
         try:
             store.save_checkpoint(robot_id, 0, checkpoint_tree(brain.state_dict()))
             token = access.issue(robot_id)
@@ -176,12 +189,16 @@ def _export_bytes(store: Store, robot_id: int) -> bytes:
 
 @router.post("/import", status_code=status.HTTP_201_CREATED, openapi_extra={"requestBody": {
     "required": True, "content": {BRAIN_MEDIA_TYPE: {"schema": {"type": "string", "format": "binary"}}}}},
-    responses={400: {"description": "not a valid brain file"}, 409: {"description": "too many robots"},
+    responses={400: {"description": "not a valid brain file"},
+               409: {"description": "too many robots, or a robot has that name: give ?name="},
                413: {"description": "the file is too large, or expands too much"}, **_ACCESS_RESPONSES})
 async def import_robot(request: Request, store: StoreDep, hub: HubDep, settings: SettingsDep, access: AccessDep,
                        metrics: MetricsDep, _: HostAccess,
                        name: str | None = Query(None, min_length=1, max_length=100)) -> RobotCreated:
     """Create a robot from an uploaded brain file (raw body; host token), with a new token.
+
+    Its name is ``?name=`` or the file's; a name another robot has is refused (409): a re-import
+    of the same file asks for a new name.
 
     The file is read as hostile and never unpickled: its size, its expanded size (no
     decompression bombs), its member names (no paths), format, kind, version and every field
@@ -240,9 +257,14 @@ def _import(store: Store, access: Access, settings: Settings, metrics: Metrics, 
         raise BrainFileError(f"not a valid brain file: robot.learner {content.learner!r} is not a known learner")
     if any(ord(c) < 32 for c in content.name) and name is None:
         raise BrainFileError("not a valid brain file: robot.name has control characters")
+    try:  # the whole brain first: a bad file is a 400 whatever its name
+        validate_brain_tree(content.brain_tree)
+    except Exception as error:  # a hostile tree can trip any check: all mean invalid (as in Store.import_brain)
+        raise BrainFileError(f"the brain in this file is not valid: {str(error) or type(error).__name__}") from error
     with _creating:
         _room_for_one_more(store, settings, metrics)
-        robot_id = store.import_brain(data, name=name, validate=validate_brain_tree, limits=limits)
+        name = _free_name(store, content.name if name is None else name)
+        robot_id = store.import_brain(data, name=name, limits=limits)
         try:
             token = access.issue(robot_id)
         except Exception:
