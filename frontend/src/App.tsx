@@ -1,5 +1,5 @@
 import { useCallback, useEffect, useState, useSyncExternalStore } from 'react';
-import { createRobot, getRobot, listRobots, robotListError, type Robot } from './api/rest';
+import { ApiError, createRobot, getRobot, listRobots, robotListError, type Robot } from './api/rest';
 import { lastRobot } from './teaching/lastrobot';
 import { AccessNotice } from './components/AccessNotice';
 import { Gallery } from './components/Gallery';
@@ -24,6 +24,7 @@ export function App() {
   const [selectedId, setSelectedId] = useState<number | null>(null);
   const [loadError, setLoadError] = useState<string | null>(null);
   const vowels = useVowels();
+  const [robotProblem, setRobotProblem] = useState<string | null>(null);
 
   const refresh = useCallback(async () => {
     try {
@@ -52,12 +53,15 @@ export function App() {
       if (!list.some((r) => r.id === wanted)) {
         try {
           adopt(await getRobot(wanted));
-        } catch {
+        } catch (error) {
           lastRobot.forget(wanted);
+          // Not ours (any more): say why when the server says (e.g. "this join link … was replaced").
+          if (error instanceof ApiError && error.status === 403) setRobotProblem(error.message);
           return; // not there, or not ours: the list says what there is
         }
       }
       setSelectedId((id) => id ?? wanted);
+      lastRobot.remember(wanted); // a join link opened once: the browser comes back to this robot
     });
   }, [refresh, adopt]);
 
@@ -117,6 +121,7 @@ export function App() {
   const teaching = shown.find((r) => r.id === snap.robotId) ?? selected;
   const onSelect = (id: number | null) => {
     setSelectedId(id);
+    if (id !== null) lastRobot.remember(id);
     if (id !== snap.robotId && snap.connection.state !== 'idle' && snap.connection.state !== 'closed') controller.stop();
   };
 
@@ -132,6 +137,11 @@ export function App() {
       </header>
       <main className="main">
         <AccessNotice />
+        {robotProblem && (
+          <p className="card access-notice error" role="alert" data-testid="robot-problem">
+            {robotProblem}
+          </p>
+        )}
         <div className="stage">
           <TeachPanel
             controller={controller}

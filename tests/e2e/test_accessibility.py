@@ -12,6 +12,10 @@ from axe import serious_violations
 from pagewait import wait_js
 from playwright.sync_api import Browser, Page, expect
 
+from conftest import REPO_ROOT
+
+SCREENSHOTS = REPO_ROOT / "docs" / "screenshots"
+
 PROBE = "window.babblerProbe.teaching"
 
 
@@ -67,6 +71,11 @@ def test_the_teaching_loop_by_keyboard_alone_and_axe_while_it_runs(page: Page, w
     page.keyboard.press("p")
     # The heard vowel is shown for what played.
     expect(page.get_by_test_id("heard")).to_contain_text("Bark")
+    page.set_viewport_size({"width": 1366, "height": 768})
+    page.evaluate("window.scrollTo(0, 0)")
+    page.wait_for_timeout(400)
+    page.screenshot(path=str(SCREENSHOTS / "teaching-keyboard.png"))
+    page.set_viewport_size({"width": 1920, "height": 1080})
     # axe on the running screen, with the gallery and the synthetic teacher's settings open.
     page.get_by_test_id("load-gallery").click()
     expect(page.get_by_test_id("gallery")).to_be_visible()

@@ -230,6 +230,8 @@ def test_the_microphone_gives_the_robot_a_context(vowel_page: Page, shot, server
     print(f"\nmicrophone: the robot left its silent twin at tick {first} (teacher's /a/ sent from about tick "
           f"{min(after)}): context {states[first]['context_id']} new={states[first]['is_new_context']} "
           f"vs silence {silence[first]}")
+    # The page says which context the teacher's voice landed in (and when it was a new one).
+    expect(page.get_by_test_id("voice-contexts")).to_contain_text("Your voice → context")
     shot("microphone-push-to-talk", page)
 
     # Voice activity: frames go out without Space while the vowel sounds.

@@ -124,6 +124,7 @@ class Access:
         self.open_creation = settings.open_creation
         self._host = host_token.encode("utf-8")
         self._hashes: dict[int, str | None] = {}
+        self._replaced: dict[int, set[str]] = {}  # hashes of tokens a newer one replaced (this run only)
         self._lock = threading.Lock()
 
     def is_host(self, token: str | None) -> bool:
@@ -162,21 +163,30 @@ class Access:
             return Decision("open")
         if token_matches(token, self._hash_of(robot_id)):
             return Decision("robot")
+        with self._lock:
+            replaced = list(self._replaced.get(robot_id, ()))
+        if any(token_matches(token, old) for old in replaced):
+            return Decision(None, 403, f"this join link for robot {robot_id} was replaced by a newer one: "
+                                       "ask your teacher for the new link")
         return Decision(None, 403, f"this token does not open robot {robot_id}")
 
     def issue(self, robot_id: int) -> str:
         """A new token for the robot (its hash replaces any old one); returns the token itself."""
         token = new_token()
         hashed = hash_token(token)
+        before = self._hash_of(robot_id)
         write_token_hash(self.store, robot_id, hashed)
         with self._lock:
             self._hashes[robot_id] = hashed
+            if before is not None:  # its bearer is told that the link was replaced (until a restart)
+                self._replaced.setdefault(robot_id, set()).add(before)
         return token
 
     def forget(self, robot_id: int) -> None:
         """Drop the cached hash (the robot was deleted)."""
         with self._lock:
             self._hashes.pop(robot_id, None)
+            self._replaced.pop(robot_id, None)
 
     def _hash_of(self, robot_id: int) -> str | None:
         with self._lock:

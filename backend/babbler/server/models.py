@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from babbler import learners
 
@@ -121,6 +121,39 @@ class RobotCreated(RobotPublic):
 
     token: str = Field(description="the robot's access token (43 characters); the server keeps only a hash")
     join_path: str = Field(description='the join link, relative to the server: "/?robot={id}&token={token}"')
+
+
+class ClassCreate(BaseModel):
+    """A class in one step: robots named ``names`` (each unique), then friendly names up to ``count``."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    names: list[str] = Field(default_factory=list, max_length=100)
+    count: int = Field(0, ge=0, le=100, strict=True, description="robots in all (at least len(names))")
+    learner: str = Field("default", description="registry name of the per-context learner")
+    voice: Voice = "child"
+
+    @field_validator("names")
+    @classmethod
+    def _names(cls, value: list[str]) -> list[str]:
+        return [RobotCreate._name(name) for name in value if name.strip()]
+
+    @field_validator("learner")
+    @classmethod
+    def _learner(cls, value: str) -> str:
+        return RobotCreate._learner(value)
+
+    @model_validator(mode="after")
+    def _some(self) -> "ClassCreate":
+        if not self.names and self.count == 0:
+            raise ValueError("a class needs names or a count of robots")
+        return self
+
+
+class ClassCreated(BaseModel):
+    """The robots made, each with its token and join link (shown once: print them now)."""
+
+    robots: list[RobotCreated]
 
 
 class TokenIssued(BaseModel):

@@ -5,11 +5,12 @@
  *   GET  /api/access                what this server requires (tokens, creation)
  *   GET  /api/host/robots           every robot with its curve (a `HostSnapshot`)
  *   POST /api/robots/{id}/token     a new token and join link for a robot (its old token stops working)
+ *   POST /api/robots/class          a class in one step: named robots, each with its token and join link
  *
  * Answers are checked before use: the snapshot against the protocol's description (the same
  * one the host socket's messages are checked against), the others field by field.
  */
-import { ApiError, requestJson, type ApiOptions } from './rest';
+import { ApiError, parseRobot, requestJson, type ApiOptions, type Robot } from './rest';
 import { HOST_SNAPSHOT, type HostSnapshot } from '../protocol/messages';
 import { validateModel, ProtocolError } from '../protocol/validate';
 
@@ -75,4 +76,24 @@ export async function issueToken(robotId: number, options: ApiOptions = {}): Pro
 /** The full join link on this page's origin. */
 export function joinUrl(issued: IssuedToken, origin: string): string {
   return `${origin.replace(/\/$/, '')}${issued.joinPath}`;
+}
+
+/** A robot of a new class, with its join link (given once). */
+export interface ClassRobot {
+  robot: Robot;
+  issued: IssuedToken;
+}
+
+export function parseClass(v: unknown): ClassRobot[] {
+  if (!isObject(v) || !Array.isArray(v.robots)) throw new ApiError(`not a class: ${JSON.stringify(v)?.slice(0, 80)}`);
+  return v.robots.map((r) => {
+    const robot = parseRobot(r);
+    return { robot, issued: parseIssuedToken({ ...(isObject(r) ? r : {}), robot_id: robot.id }) };
+  });
+}
+
+/** Create a class (host token): robots named `names`, then friendly names up to `count`. */
+export async function createClass(body: { names: string[]; count: number; voice: string }, options: ApiOptions = {}): Promise<ClassRobot[]> {
+  const answer = await requestJson('/api/robots/class', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(body) }, options);
+  return parseClass(answer);
 }

@@ -284,6 +284,17 @@ export function TeachPanel({ controller, snap, robotName, voice, onStart, hasRob
             </p>
           </div>
         </div>
+        {snap.voiceContexts.length > 0 && (
+          <ul className="voice-contexts" aria-label="Where your voice landed" data-testid="voice-contexts">
+            {snap.voiceContexts.map((v) => (
+              <li key={`${v.tick}-${v.contextId}`} className={v.isNew ? 'new-context' : ''}>
+                Your voice → context {v.contextId}
+                {v.isNew ? ' (new context)' : ''}
+                {v.tag ? `, prompting /${ipa(v.tag)}/` : ''} · tick {v.tick}
+              </li>
+            ))}
+          </ul>
+        )}
       </fieldset>
     </section>
   );

@@ -7,6 +7,7 @@ import { TEACHING_PATH } from '../view';
 import { mergeSnapshot, type Board } from './board';
 import { HostFeed, type FeedStatus } from './feed';
 import { HostRobotCard } from './HostRobotCard';
+import { ClassSheet } from './ClassSheet';
 import { HostTokenForm } from './HostTokenForm';
 
 const FEED_TEXT: Record<FeedStatus['mode'], string> = {
@@ -120,10 +121,11 @@ export function HostPage() {
         {asking && <HostTokenForm reason={refusal ?? 'This server requires the host token.'} onToken={takeToken} />}
         {!asking && board === null && access !== null && <p className="hint">Waiting for the first snapshot…</p>}
         {!asking && board !== null && robots.length === 0 && (
-          <p className="hint" data-testid="host-empty">
+          <p className="hint no-print" data-testid="host-empty">
             No robots yet: students create theirs on the teaching page.
           </p>
         )}
+        {!asking && access !== null && <ClassSheet />}
         {!asking && robots.length > 0 && (
           <section className="host-grid" aria-label="Robots" data-testid="host-grid">
             {robots.map((entry) => (

@@ -59,6 +59,18 @@ export interface NowPlaying {
   startedAt: number;
 }
 
+/** A context the teacher's voice landed in (the first tick after the voice was sent). */
+export interface VoiceContext {
+  tick: number;
+  contextId: number;
+  isNew: boolean;
+  /** The vowel the teacher said they prompt, when they said one. */
+  tag: string | null;
+}
+
+/** A tick this soon after the last microphone block sent heard the teacher's voice (ms). */
+const VOICE_HEARD_MS = 1500;
+
 export interface MicSnapshot {
   mode: MicMode;
   /** The microphone is open (capture running). */
@@ -86,6 +98,8 @@ export interface TeachingSnapshot {
   awaiting: { utteranceId: number; until: number } | null;
   /** The vowel the person says they are teaching (the optional tag; null: none said). */
   teachingVowel: string | null;
+  /** Where the robot's contexts came from, newest last (at most 5): each tick's context after the teacher spoke. */
+  voiceContexts: VoiceContext[];
   rewards: RewardState;
   mic: MicSnapshot;
   audioBlocked: boolean;
@@ -120,6 +134,7 @@ export class TeachingController {
   private conn: RobotConnection | null = null;
   private capture: Capture | null = null;
   private pendingRms = 0;
+  private lastMicSentAt: number | null = null;
   private lastUtterance: { id: number; samples: Float32Array; rate: number } | null = null;
   private playToken = 0;
   private listeners = new Set<() => void>();
@@ -139,6 +154,7 @@ export class TeachingController {
       lastPlayed: null,
       awaiting: null,
       teachingVowel: null,
+      voiceContexts: [],
       rewards: initialRewardState,
       mic: {
         mode: 'push-to-talk',
@@ -241,6 +257,7 @@ export class TeachingController {
     this.series.clear();
     this.progress.clear();
     this.heard.clear();
+    this.set({ voiceContexts: [] });
     this.set({ seriesVersion: this.series.version });
     conn.on('state', (change) => {
       if (this.conn !== conn) return;
@@ -331,6 +348,14 @@ export class TeachingController {
       });
     }
     this.series.push(s);
+    const spoke = this.lastMicSentAt !== null && performance.now() - this.lastMicSentAt < VOICE_HEARD_MS;
+    if (spoke && s.context_id !== null) {
+      const landing: VoiceContext = { tick: s.tick, contextId: s.context_id, isNew: s.is_new_context, tag: this.snap.teachingVowel };
+      const last = this.snap.voiceContexts[this.snap.voiceContexts.length - 1];
+      if (last === undefined || last.contextId !== landing.contextId || landing.isNew) {
+        this.set({ voiceContexts: [...this.snap.voiceContexts, landing].slice(-5) });
+      }
+    }
     if (s.utterance_id !== null && s.nearest_vowel !== null) {
       this.heard.set(s.utterance_id, s);
       if (this.heard.size > 200) this.heard.delete(this.heard.keys().next().value as number);
@@ -531,6 +556,7 @@ export class TeachingController {
     if (this.probe) this.probe.micBlocks += 1;
     let sentNow = 0;
     for (const b of result.send) if (this.conn?.sendMic(b, TARGET_RATE)) sentNow += 1;
+    if (sentNow > 0) this.lastMicSentAt = now;
     if (this.probe && sentNow > 0) {
       this.probe.micSent += sentNow;
       pushCapped(this.probe.micSentAt, now);

@@ -168,8 +168,10 @@ def test_a_new_token_voids_the_old_one(classroom: TestClient) -> None:
     fresh = issued.json()
     assert fresh["join_path"] == f"/?robot={robot['id']}&token={fresh['token']}"
     url = f"/api/robots/{robot['id']}"
-    assert classroom.get(url, headers=bearer(robot["token"])).status_code == 403
+    old = classroom.get(url, headers=bearer(robot["token"]))
+    assert old.status_code == 403 and "was replaced by a newer one" in old.json()["detail"]  # the old link says so
     assert classroom.get(url, headers=bearer(fresh["token"])).status_code == 200
+    assert "was replaced" not in classroom.get(url, headers=bearer("x" * 43)).json()["detail"]
     assert classroom.post("/api/robots/999/token", headers=bearer(HOST_TOKEN)).status_code == 404
 
 
@@ -218,3 +220,19 @@ def test_a_random_host_token_is_made_when_none_is_set(tmp_path: Path) -> None:
         assert len(token) >= 40
         assert client.get("/api/robots", headers=bearer(token)).status_code == 200
         assert client.get("/api/robots").status_code == 401
+
+
+def test_the_host_creates_a_class_in_one_step(classroom: TestClient) -> None:
+    made = classroom.post("/api/robots/class", json={"names": ["Ada", "Bo", " ada "], "voice": "woman"},
+                          headers=bearer(HOST_TOKEN))
+    assert made.status_code == 409 and "ada" in made.json()["detail"].lower()  # names are unique: nothing made
+    assert classroom.get("/api/robots", headers=bearer(HOST_TOKEN)).json()["count"] == 0
+    made = classroom.post("/api/robots/class", json={"names": ["Ada", "Bo"], "count": 3, "voice": "woman"},
+                          headers=bearer(HOST_TOKEN))
+    assert made.status_code == 201, made.text
+    robots = made.json()["robots"]
+    assert [r["name"] for r in robots[:2]] == ["Ada", "Bo"] and len(robots) == 3 and robots[2]["name"]
+    for robot in robots:
+        assert robot["voice"] == "woman" and robot["join_path"] == f"/?robot={robot['id']}&token={robot['token']}"
+        assert classroom.get(f"/api/robots/{robot['id']}", headers=bearer(robot["token"])).status_code == 200
+    assert classroom.post("/api/robots/class", json={"count": 2}).status_code == 401  # the host's only

@@ -39,7 +39,15 @@ from babbler.brain.checkpoint import checkpoint_tree
 from babbler.server.live.hub import LiveHub
 from babbler.server.metrics import Metrics
 from babbler.server.names import friendly_name, name_taken
-from babbler.server.models import RobotCreate, RobotCreated, RobotPublic, RobotsPublic, TokenIssued
+from babbler.server.models import (
+    ClassCreate,
+    ClassCreated,
+    RobotCreate,
+    RobotCreated,
+    RobotPublic,
+    RobotsPublic,
+    TokenIssued,
+)
 from babbler.server.settings import Settings
 from babbler.store import BrainFileError, NotFoundError, Robot, Store
 from babbler.store.brain_file import read_brain_file
@@ -104,20 +112,55 @@ def create_robot(body: RobotCreate, store: StoreDep, hub: HubDep, access: Access
 
     The answer holds the token and the join link: shown once, only their hash is kept.
     """
-    seed = secrets.randbelow(2**31) if body.seed is None else body.seed
-    config = BrainConfig(learner=body.learner, voice=body.voice, seed=seed)
-    brain = Brain.create(config)
     with _creating:
         _room_for_one_more(store, settings, metrics)
-        name = _free_name(store, body.name)
-        robot_id = store.create_robot(name, learner=body.learner, voice=body.voice, config=config.to_dict())
-        try:
-            store.save_checkpoint(robot_id, 0, checkpoint_tree(brain.state_dict()))
-            token = access.issue(robot_id)
-        except Exception:
-            store.delete_robot(robot_id)
-            raise
+        robot_id, token = _newborn(store, access, _free_name(store, body.name), body.learner, body.voice, body.seed)
     return created(store.get_robot(robot_id), hub, token)
+
+
+def _newborn(store: Store, access: Access, name: str, learner: str, voice: str, seed: int | None) -> tuple[int, str]:
+    """A newborn robot (its first checkpoint is the empty brain) and its token; call under ``_creating``."""
+    seed = secrets.randbelow(2**31) if seed is None else seed
+    config = BrainConfig(learner=learner, voice=voice, seed=seed)
+    brain = Brain.create(config)
+    robot_id = store.create_robot(name, learner=learner, voice=voice, config=config.to_dict())
+    try:
+        store.save_checkpoint(robot_id, 0, checkpoint_tree(brain.state_dict()))
+        token = access.issue(robot_id)
+    except Exception:
+        store.delete_robot(robot_id)
+        raise
+    return robot_id, token
+
+
+@router.post("/class", status_code=status.HTTP_201_CREATED, responses={
+    400: {"description": "the body is not JSON"},
+    409: {"description": "a name is taken (or given twice), or the class would pass the server's maximum"},
+    **_ACCESS_RESPONSES})
+def create_class(body: ClassCreate, store: StoreDep, hub: HubDep, access: AccessDep, settings: SettingsDep,
+                 _: HostAccess) -> ClassCreated:
+    """A class in one step (host token): robots named ``names``, then friendly names up to ``count``.
+
+    All or nothing: a taken or repeated name, or a class that would pass the server's maximum of
+    robots, makes none. The answer has each robot's token and join link, once: print them now.
+    """
+    with _creating:
+        existing = store.list_robots()
+        if len(existing) + max(body.count, len(body.names)) > settings.max_robots:
+            raise HTTPException(status_code=409, detail=(
+                f"the class would pass this server's maximum of {settings.max_robots} robots "
+                f"({len(existing)} exist already)"))
+        taken = [robot.name for robot in existing]
+        for name in body.names:
+            if name_taken(name, taken):
+                raise HTTPException(status_code=409, detail=f"a robot named {name!r} exists already (or is given "
+                                                            "twice): choose another name")
+            taken.append(name)
+        names = list(body.names)
+        while len(names) < body.count:
+            names.append(friendly_name(taken + names))
+        made = [_newborn(store, access, name, body.learner, body.voice, None) for name in names]
+    return ClassCreated(robots=[created(store.get_robot(rid), hub, token) for rid, token in made])
 
 
 @router.get("", responses=_ACCESS_RESPONSES)
