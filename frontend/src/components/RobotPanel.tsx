@@ -1,5 +1,6 @@
 import { useId, useRef, useState, type FormEvent } from 'react';
-import { brainUrl, createRobot, deleteRobot, historyCsvUrl, importBrain, isConflict, LEARNERS, VOICES, type Robot } from '../api/rest';
+import { VoiceField } from './VoiceField';
+import { brainUrl, createRobot, deleteRobot, historyCsvUrl, importBrain, isConflict, LEARNERS, type Robot } from '../api/rest';
 
 interface Props {
   robots: Robot[];
@@ -136,16 +137,7 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
             ))}
           </select>
         </div>
-        <div className="field">
-          <label htmlFor={`${ids}-voice`}>Voice</label>
-          <select id={`${ids}-voice`} value={voice} onChange={(e) => setVoice(e.target.value)} data-testid="robot-voice">
-            {VOICES.map((v) => (
-              <option key={v} value={v}>
-                {v}
-              </option>
-            ))}
-          </select>
-        </div>
+        <VoiceField id={`${ids}-voice`} value={voice} onChange={setVoice} testId="robot-voice" />
         <button type="submit" disabled={busy} data-testid="create-robot">
           Create robot
         </button>

@@ -1,6 +1,6 @@
 import { useId, useState, type FormEvent } from 'react';
 import { createClass, joinUrl, type ClassRobot } from '../api/host';
-import { VOICES } from '../api/rest';
+import { VoiceField } from '../components/VoiceField';
 import { qrMatrix } from './qr';
 
 /** A QR code as SVG (one rectangle per dark module, a 4-module quiet zone). */
@@ -60,16 +60,7 @@ export function ClassSheet() {
           <label htmlFor={`${ids}-count`}>Robots in all (optional: friendly names for the rest)</label>
           <input id={`${ids}-count`} type="number" min={0} max={100} value={count} onChange={(e) => setCount(e.target.value)} data-testid="class-count" />
         </div>
-        <div className="field">
-          <label htmlFor={`${ids}-voice`}>Voice</label>
-          <select id={`${ids}-voice`} value={voice} onChange={(e) => setVoice(e.target.value)}>
-            {VOICES.map((v) => (
-              <option key={v} value={v}>
-                {v}
-              </option>
-            ))}
-          </select>
-        </div>
+        <VoiceField id={`${ids}-voice`} value={voice} onChange={setVoice} />
         <button type="submit" disabled={busy} data-testid="class-create">
           Create the class
         </button>
