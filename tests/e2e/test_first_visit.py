@@ -63,3 +63,14 @@ def test_first_visit_one_click_to_the_first_babble(browser: Browser, server, wid
         expect(page.locator(".robot-name")).to_have_text(robot["name"])
     finally:
         context.close()
+
+
+def test_a_teacher_chosen_before_start_is_kept(page, api) -> None:
+    robot = api.create_robot(f"Early {id(page)}")
+    page.goto(f"/?robot={robot['id']}")
+    expect(page.locator(".robot-name")).to_have_text(robot["name"])
+    page.get_by_test_id("teacher-mode").select_option("stage2")
+    page.get_by_test_id("start").click()
+    expect(page.get_by_test_id("conn-state")).to_have_text("connected", timeout=30_000)
+    expect(page.get_by_test_id("teacher")).to_have_text("synthetic", timeout=10_000)
+    expect(page.get_by_test_id("teacher-mode")).to_have_value("stage2")

@@ -1,4 +1,4 @@
-import { useEffect, useId, useState } from 'react';
+import { useEffect, useId, useRef, useState } from 'react';
 import type { PacingMode, TeacherMode, Vowel } from '../protocol/messages';
 import type { TeachingController, TeachingSnapshot } from '../teaching/controller';
 import { SHORTCUT_LABELS } from '../teaching/keyboard';
@@ -40,8 +40,12 @@ export function SessionPanel({ controller, snap, vowels: core }: Props) {
   useEffect(() => {
     if (serverTimeout !== undefined && serverTimeout !== null) setTurnTimeout(String(serverTimeout));
   }, [serverTimeout]);
+  // A teacher chosen before Start is kept, and applied once connected (the server's "you" does not undo it).
+  const [chosenBeforeStart, setChosenBeforeStart] = useState(false);
+  const pending = useRef(false);
+  pending.current = chosenBeforeStart;
   useEffect(() => {
-    if (serverTeacher !== undefined) setTeacher(serverTeacher);
+    if (serverTeacher !== undefined && !pending.current) setTeacher(serverTeacher);
   }, [serverTeacher]);
   useEffect(() => {
     if (serverPacing !== undefined) setPacing(serverPacing);
@@ -63,6 +67,12 @@ export function SessionPanel({ controller, snap, vowels: core }: Props) {
     controller.setTeacher(teacher, chosen.length > 0 ? chosen : CORE_VOWELS, rate);
   };
 
+  useEffect(() => {
+    if (!connected || !pending.current) return;
+    setChosenBeforeStart(false);
+    applyTeacher();
+  }, [connected]); // eslint-disable-line react-hooks/exhaustive-deps -- once, when the session is ready
+
   const applyPacing = () => {
     const seconds = Number(tick);
     if (!(seconds >= 0.1 && seconds <= 5)) return setProblem('The tick length is from 0.1 to 5 seconds.');
@@ -77,7 +87,12 @@ export function SessionPanel({ controller, snap, vowels: core }: Props) {
       <h2 id={`${ids}-title`}>Session</h2>
       <div className="field">
         <label htmlFor={`${ids}-teacher`}>Teacher</label>
-        <select id={`${ids}-teacher`} value={teacher} onChange={(e) => setTeacher(e.target.value as TeacherMode)} data-testid="teacher-mode">
+        <select id={`${ids}-teacher`} value={teacher} onChange={(e) => {
+            setTeacher(e.target.value as TeacherMode);
+            if (!connected) setChosenBeforeStart(true);
+          }}
+          data-testid="teacher-mode"
+        >
           {TEACHERS.map((t) => (
             <option key={t.mode} value={t.mode}>
               {t.text}
@@ -117,6 +132,7 @@ export function SessionPanel({ controller, snap, vowels: core }: Props) {
       <button type="button" onClick={applyTeacher} disabled={!connected} data-testid="apply-teacher">
         Set teacher
       </button>
+      {chosenBeforeStart && <p className="hint">Applied when you press Start teaching.</p>}
 
       <div className="field">
         <label htmlFor={`${ids}-pacing`}>Pacing</label>
