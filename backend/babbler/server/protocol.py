@@ -153,6 +153,8 @@ class Welcome(_Message):
     paused: bool
     max_message_bytes: int
     turn_timeout: float | None = Field(None, description="turn-taking: longest wait (s) for a reward")
+    reward_window: float | None = Field(None, description=(
+        "a reward this soon (s) after an utterance is learned; a later one is recorded only (late)"))
 
 
 class RewardRecord(_Message):

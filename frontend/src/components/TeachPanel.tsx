@@ -197,6 +197,7 @@ export function TeachPanel({ controller, snap, robotName, voice, onStart, hasRob
       {secondsLeft !== null && secondsLeft > 0 && (
         <p className="countdown" data-testid="countdown">
           The robot waits for your reward: {secondsLeft} s
+          {snap.welcome?.reward_window ? ` (it learns from a reward within ${snap.welcome.reward_window} s)` : ''}
         </p>
       )}
 

@@ -23,6 +23,7 @@ const welcome = {
   paused: false,
   max_message_bytes: 1 << 20,
   turn_timeout: 3,
+  reward_window: 3,
 };
 
 function setup(options: Partial<ConstructorParameters<typeof RobotConnection>[0]> = {}) {

@@ -214,6 +214,7 @@ export const MESSAGES = {
       paused: { kind: 'boolean' },
       max_message_bytes: { kind: 'integer' },
       turn_timeout: { kind: 'number', nullable: true, default: null },
+      reward_window: { kind: 'number', nullable: true, default: null },
     },
     required: ['robot_id', 'name', 'learner', 'voice', 'tick_seconds', 'pacing', 'teacher', 'paused', 'max_message_bytes'],
   },

@@ -275,6 +275,12 @@ export class TeachingController {
     conn.on('status', (s) => {
       this.set({ session: { paused: s.paused, teacher: s.teacher, pacing: s.pacing, tickSeconds: s.tick_seconds, turnTimeout: s.turn_timeout } });
       if (s.pacing !== 'turn-taking') this.set({ awaiting: null });
+      else {
+        // Switched to turn-taking: the robot now waits for the reward of its last utterance, if unrewarded.
+        const last = this.snap.rewards.lastPlayed;
+        const rewarded = last !== null && this.snap.rewards.entries.some((e) => e.utteranceId === last.utteranceId && e.status !== 'failed');
+        if (last !== null && !rewarded && s.teacher === 'human') this.awaitReward(last.utteranceId, last.at);
+      }
       if (s.message) this.announce(s.message);
     });
     conn.on('tick', (s) => this.onTick(s));
@@ -372,6 +378,15 @@ export class TeachingController {
     this.play(frame.samples, frame.sampleRate, kind, frame.utteranceId, frame.kind);
   }
 
+  /** Turn-taking: the robot waits for the reward of `utteranceId`, heard from `at` (ms): start the countdown. */
+  private awaitReward(utteranceId: number, at: number): void {
+    const session = this.snap.session;
+    if (session === null) return;
+    // The server waits max(turn timeout, tick) from when it spoke: about when it started here.
+    const wait = Math.max(session.turnTimeout ?? 0, session.tickSeconds) * 1000;
+    this.set({ awaiting: { utteranceId, until: at + wait } });
+  }
+
   /** What utterance `id` sounded like (its tick state's nearest vowel), once its state is in. */
   heardOf(id: number): Heard | null {
     return this.heard.get(id) ?? null;
@@ -415,11 +430,7 @@ export class TeachingController {
           if (kind === 'utterance' || kind === 'replay') this.setRewards(notePlayed(this.snap.rewards, utteranceId, at));
           if (kind === 'gallery') this.setRewards(forgetPlayed(this.snap.rewards));
           const session = this.snap.session;
-          if (kind === 'utterance' && session?.pacing === 'turn-taking' && session.teacher === 'human') {
-            // The server waits max(turn timeout, tick) from when it spoke: about when it starts here.
-            const wait = Math.max(session.turnTimeout ?? 0, session.tickSeconds) * 1000;
-            this.set({ awaiting: { utteranceId, until: at + wait } });
-          }
+          if (kind === 'utterance' && session?.pacing === 'turn-taking' && session.teacher === 'human') this.awaitReward(utteranceId, at);
           this.set({ nowPlaying: now, lastPlayed: kind === 'target' ? this.snap.lastPlayed : now, audioBlocked: false });
         },
       })

@@ -309,7 +309,7 @@ class LiveSession:
                        voice=self.robot.voice, sample_rate=self.body.sample_rate,
                        tick_seconds=self.pacing.tick_seconds, pacing=self.pacing.mode, teacher=self.teacher_mode,
                        paused=self.paused, max_message_bytes=self.settings.max_message_bytes,
-                       turn_timeout=self.pacing.turn_timeout)
+                       turn_timeout=self.pacing.turn_timeout, reward_window=self.brain.config.reward_window)
 
     def status(self, message: str = "") -> StatusMessage:
         return StatusMessage(paused=self.paused, teacher=self.teacher_mode, pacing=self.pacing.mode,
@@ -517,8 +517,11 @@ class LiveSession:
                 peer.send_text(ErrorMessage(code="internal", message=(
                     "the reward could not be committed; the robot was restored from its log")).model_dump_json())
                 return
-            if (outcome.status == "applied" and self.pacing.mode == "turn-taking"
+            if (outcome.status in ("applied", "late") and self.pacing.mode == "turn-taking"
                     and message.utterance_id == awaited and not self.paused):
+                # The teacher has answered: the robot takes its turn now. (A late reward, after the brain's
+                # reward window, is recorded, not learned, but it still ends the wait.)
+                self.loop.next_at = min(self.loop.next_at, self.clock.now())
                 self._latency_from = received
                 self._wake.set()  # the loop's next tick is due now
             if outcome.status == "applied" and outcome.reward_id is not None:
