@@ -37,8 +37,9 @@ import numpy as np
 
 from babbler import learners as learner_registry
 from babbler.body import Body
-from babbler.brain.babbling import learner_options
+from babbler.brain.babbling import learner_options, robot_learner
 from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
+from babbler.learners.abilities import CrossContextQueue
 from babbler.memory.tree import IHDRTree
 
 BRAIN_STATE_VERSION = 1
@@ -49,18 +50,25 @@ PROTOTYPE_QUEUE = 3  # the brain's prototype updating queue across contexts (HCG
 class BrainConfig:
     """Settings of one robot's brain.
 
-    Attributes:
-        learner: registry name of the per-context learner (``babbler.learners.names()``).
-        voice: the robot's voice ("man", "woman", "child").
-        seed: master seed; learners are seeded from it and their context id.
-        delta: IHDR novelty threshold in normalised-context units (see :mod:`.context`).
-            3.5 sits between the spread of one vowel's prompts (≤ 1.8 over renderings with
-            ±1.5 % variation of f0 and formants) and the distance between different vowels'
-            prompts (≥ 5.5), measured on the child robot hearing a man's five vowels.
-        reward_window: seconds after an utterance during which its reward is applied.
-        leaf_cap: IHDR prototypes per leaf.
-        babbling: start each context's learner with the babbling prior around the rest
-            posture (:mod:`.babbling`) when the learner takes one.
+    Attributes
+    ----------
+    learner
+        registry name of the per-context learner (``babbler.learners.names()``);
+        ``"default"`` is the robot's default (:func:`~babbler.brain.babbling.robot_learner`).
+    voice
+        the robot's voice ("man", "woman", "child").
+    seed
+        master seed; learners are seeded from it and their context id.
+    delta
+        IHDR novelty threshold in normalised-context units (see :mod:`.context`); why 3.5:
+        ``docs/decisions/context-normalisation.md``.
+    reward_window
+        seconds after an utterance during which its reward is applied.
+    leaf_cap
+        IHDR prototypes per leaf.
+    babbling
+        start each context's learner with the babbling prior around the rest
+        posture (:mod:`.babbling`) when the learner takes one.
     """
 
     learner: str = "default"
@@ -71,13 +79,20 @@ class BrainConfig:
     leaf_cap: int = 200
     babbling: bool = True
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "learner", robot_learner(self.learner))
+
     def to_dict(self) -> dict[str, Any]:
         return dict(self.__dict__)
 
     @classmethod
     def from_dict(cls, values: dict[str, Any]) -> "BrainConfig":
-        """Inverse of :meth:`to_dict`; a config saved before ``babbling`` existed had none (False)."""
-        return cls(**{"babbling": False, **values})
+        """Inverse of :meth:`to_dict`; a config saved before ``babbling`` existed had none (False), and
+        one saved with learner ``"default"`` meant PBR (:func:`babbler.learners.resolve_saved`)."""
+        values = {"babbling": False, **values}
+        if isinstance(values.get("learner"), str):
+            values["learner"] = learner_registry.resolve_saved(values["learner"])
+        return cls(**values)
 
 
 @dataclass(frozen=True)
@@ -87,22 +102,37 @@ class TickResult:
     :meth:`Brain.tick` fills the brain's part; the tick loop (:mod:`babbler.brain.session`)
     adds the rest with :func:`dataclasses.replace`.
 
-    Attributes:
-        tick: tick index (0-based).
-        context_id: IHDR prototype id of the context, or None for a listening tick.
-        is_new_context: whether the context was stored as new this tick.
-        utterance_id: id of the utterance spoken, or None when silent.
-        action: (10,) unit-box action uttered, or None.
-        raw_context: (725,) float32 context before normalisation (ear, mouth) — what the log keeps.
-        reason: why the robot was silent ("new context", "own voice", "awaiting reward") or "spoke".
-        time: the loop's clock at the tick (s).
-        audio: (n,) float32 the utterance as rendered, or None (silent, or not rendered in a replay).
-        hl: the action's 10 HL values in physical units (name -> value), or None.
-        prompt: (n,) float32 the teacher's prompt that fills the next second, or None.
-        judgement: what the teacher made of the utterance (a synthetic teacher's
-            :class:`~babbler.teachers.vowel_teachers.Judgement`), or None.
-        rewards: the rewards delivered just before this tick, in order.
-        row: the store's id of the tick's row (None until logged).
+    Attributes
+    ----------
+    tick
+        tick index (0-based).
+    context_id
+        IHDR prototype id of the context, or None for a listening tick.
+    is_new_context
+        whether the context was stored as new this tick.
+    utterance_id
+        id of the utterance spoken, or None when silent.
+    action : (10,)
+        unit-box action uttered, or None.
+    raw_context : (725,) float32
+        context before normalisation (ear, mouth) — what the log keeps.
+    reason
+        why the robot was silent ("new context", "own voice", "awaiting reward") or "spoke".
+    time
+        the loop's clock at the tick (s).
+    audio : (n,) float32
+        the utterance as rendered, or None (silent, or not rendered in a replay).
+    hl
+        the action's 10 HL values in physical units (name -> value), or None.
+    prompt : (n,) float32
+        the teacher's prompt that fills the next second, or None.
+    judgement
+        what the teacher made of the utterance (a synthetic teacher's
+        :class:`~babbler.teachers.vowel_teachers.Judgement`), or None.
+    rewards
+        the rewards delivered just before this tick, in order.
+    row
+        the store's id of the tick's row (None until logged).
     """
 
     tick: int
@@ -301,11 +331,14 @@ class Brain:
         Thesis §5.2.5: the prototype updating queue holds the last few prototypes the robot
         visited, in any context. A learner's own queue covers its context; here a rewarded
         prototype's fresh Q flows (eq. 5.19) to the recent prototypes of *other* contexts,
-        most recent first, for learners that expose ``propagate`` (HCGS).
+        most recent first, for learners that declare
+        :class:`~babbler.learners.abilities.CrossContextQueue` (HCGS).
         """
         learner = self.learners[context_id]
         learner.feedback(label)
-        key = getattr(learner, "last_prototype", None)
+        if not isinstance(learner, CrossContextQueue):
+            return
+        key = learner.last_prototype
         if key is None:
             return
         if label is not None:
@@ -385,8 +418,10 @@ _CONFIG_OPTIONAL = frozenset({"babbling"})
 def validate_brain_tree(state: Any) -> None:
     """Check the top-level shape of a brain state (deep checks happen while rebuilding).
 
-    Raises:
-        ValueError: naming the first problem found.
+    Raises
+    ------
+    ValueError
+        naming the first problem found.
     """
     if not isinstance(state, dict):
         raise ValueError("a brain must be a mapping")
@@ -405,7 +440,7 @@ def validate_brain_tree(state: Any) -> None:
             continue
         if not isinstance(config[key], kind) or (isinstance(config[key], bool) and kind is not bool):
             raise ValueError(f"brain config {key!r} has the wrong type")
-    if config["learner"] not in learner_registry.names():
+    if not learner_registry.is_known(config["learner"]):
         raise ValueError(f"brain config names unknown learner {config['learner']!r}")
     if state["tick_count"] < 0 or state["next_utterance_id"] < 1:
         raise ValueError("brain counters are out of range")

@@ -7,8 +7,12 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from babbler import learners
+from babbler.brain.babbling import robot_learner
+from babbler.store.brain_file import check_name
+from babbler.mouth.voices import VOICE_NAMES
+from babbler.server.protocol import TeacherMode
 
-Voice = Literal["man", "woman", "child"]
+Voice = Literal[VOICE_NAMES]  # type: ignore[valid-type]  # the mouth's voices, one list
 
 
 class RobotCreate(BaseModel):
@@ -28,17 +32,18 @@ class RobotCreate(BaseModel):
     def _name(cls, value: str | None) -> str | None:
         if value is None:
             return None
-        value = value.strip()
-        if not value or any(ord(c) < 32 for c in value):
+        value = value.strip(" ")  # only spaces: any other blank is refused below, not silently dropped
+        if not value:
             raise ValueError("the name must be printable text")
+        check_name(value, "the name")
         return value
 
     @field_validator("learner")
     @classmethod
     def _learner(cls, value: str) -> str:
-        if value not in learners.names():
+        if not learners.is_known(value):
             raise ValueError(f"unknown learner {value!r}; choose one of {', '.join(learners.names())}")
-        return value
+        return robot_learner(value)
 
 
 class RobotPublic(BaseModel):
@@ -164,6 +169,13 @@ class TokenIssued(BaseModel):
     join_path: str
 
 
+class ClassLink(BaseModel):
+    """The class join link: whoever opens it may create a robot (and nothing else)."""
+
+    token: str = Field(description="the class token (derived from the host token; changes with it)")
+    join_path: str = Field(description='the link, relative to the server: "/#token={token}"')
+
+
 class LimitsPublic(BaseModel):
     """The server's limits (each a setting and a ``BABBLER_*`` variable)."""
 
@@ -181,7 +193,8 @@ class AccessInfo(BaseModel):
 
     tokens_required: bool = Field(description="whether every robot route and socket needs a token "
                                   "(false only on a server bound to a loopback address)")
-    open_creation: bool = Field(description="whether a robot can be created without the host token")
+    open_creation: bool = Field(description="whether a robot can be created without the host token or the class "
+                                            "join link's token")
     robots: int = Field(description="robots on the server now")
     limits: LimitsPublic
 
@@ -206,7 +219,7 @@ class HostRobot(BaseModel):
     live: bool = Field(description="whether a page is connected to it now")
     pages: int = Field(description="pages connected to it now")
     paused: bool | None = Field(description="whether its live session is paused (None when not live)")
-    teacher: Literal["human", "stage2", "listening"] | None = Field(
+    teacher: TeacherMode | None = Field(
         description="who teaches its live session (None when not live)")
     ticks: int = Field(description="ticks lived (live: now; else as of its last checkpoint)")
     contexts: int = Field(description="contexts learned (live: now; else as of its last checkpoint)")
@@ -248,3 +261,22 @@ class ServerMetrics(BaseModel):
     rss_mb: float | None = Field(description="resident memory of the server process (MiB)")
     robots_live: int
     connections: int
+
+
+class VowelPublic(BaseModel):
+    """One vowel a teacher can ask for (``shared/vowels.json``)."""
+
+    key: str = Field(description="its key in messages and targets, e.g. \"ae\"")
+    ipa: str = Field(description="its IPA symbol")
+    keyword: str = Field(description="the English word Joshi (2003) uses for it")
+    core: bool = Field(description="one of the thesis' five vowels")
+
+
+class Catalog(BaseModel):
+    """Every name a page offers, from the registry that owns it (``GET /api/catalog``)."""
+
+    learners: list[str] = Field(description="learners a robot can be created with (babbler.learners), default first")
+    teachers: list[TeacherMode] = Field(description="who can teach a live robot (the protocol's teacher modes)")
+    voices: list[Voice] = Field(description="the robot's voices (babbler.mouth.voices)")
+    vowels: list[VowelPublic] = Field(description="the vowels, in the shared order")
+    limits: LimitsPublic

@@ -55,7 +55,7 @@ from __future__ import annotations
 import json
 import struct
 import sys
-from typing import Annotated, Literal
+from typing import Annotated, Literal, get_args
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
@@ -70,12 +70,22 @@ Label = Literal["good", "none", "bad"]
 Vowel = Literal["a", "e", "i", "ae", "u", "iy", "uw"]
 
 
+TeacherMode = Literal["human", "stage2", "listening"]
+"""Who may teach a live robot: the page (``human``) or a synthetic teacher. The one list of them."""
+TEACHER_MODES: tuple[str, ...] = get_args(TeacherMode)
+
+
 class _Message(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
 # ------------------------------------------------------------------ client → server
-class Hello(_Message):
+class _ClientMessage(_Message):
+    # Strict: a number is a JSON number ("1" and true are not 1), as the schema says.
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+class Hello(_ClientMessage):
     """First message of a connection: the page's protocol version and its token."""
 
     type: Literal["hello"] = "hello"
@@ -85,7 +95,7 @@ class Hello(_Message):
         "bound to a loopback address (GET /api/access says)"))
 
 
-class RewardMessage(_Message):
+class RewardMessage(_ClientMessage):
     """A reward for one utterance, named by its id (late rewards included)."""
 
     type: Literal["reward"] = "reward"
@@ -94,32 +104,32 @@ class RewardMessage(_Message):
     request_id: int | None = Field(None, ge=0, le=2**53, description="echoed in the acknowledgement")
 
 
-class UndoMessage(_Message):
+class UndoMessage(_ClientMessage):
     """Take back the last reward this connection gave (if the learner has not moved on)."""
 
     type: Literal["undo"] = "undo"
     request_id: int | None = Field(None, ge=0, le=2**53)
 
 
-class ControlMessage(_Message):
+class ControlMessage(_ClientMessage):
     """Pause or resume the robot's ticks."""
 
     type: Literal["control"] = "control"
     action: Literal["pause", "resume"]
 
 
-class TeacherMessage(_Message):
+class TeacherMessage(_ClientMessage):
     """Who teaches: ``human`` (rewards from the page, context from the microphone) or a
     synthetic teacher (``stage2`` or ``listening``) running the classroom demo."""
 
     type: Literal["teacher"] = "teacher"
-    mode: Literal["human", "stage2", "listening"]
+    mode: TeacherMode
     vowels: list[Vowel] = Field(default_factory=lambda: ["a", "e", "i", "ae", "u"], min_length=1, max_length=7)
     error_rate: float = Field(0.0, ge=0.0, le=1.0)
     abstain_rate: float = Field(0.0, ge=0.0, le=1.0)
 
 
-class PacingMessage(_Message):
+class PacingMessage(_ClientMessage):
     """How ticks follow each other (see :class:`babbler.brain.session.Pacing`)."""
 
     type: Literal["pacing"] = "pacing"
@@ -149,7 +159,7 @@ class Welcome(_Message):
     sample_rate: int = 11025
     tick_seconds: float
     pacing: Literal["continuous", "turn-taking"]
-    teacher: Literal["human", "stage2", "listening"]
+    teacher: TeacherMode
     paused: bool
     max_message_bytes: int
     turn_timeout: float | None = Field(None, description="turn-taking: longest wait (s) for a reward")
@@ -242,7 +252,7 @@ class StatusMessage(_Message):
 
     type: Literal["status"] = "status"
     paused: bool
-    teacher: Literal["human", "stage2", "listening"]
+    teacher: TeacherMode
     pacing: Literal["continuous", "turn-taking"]
     tick_seconds: float
     message: str = ""

@@ -8,15 +8,19 @@ from __future__ import annotations
 
 import json
 import math
+import unicodedata
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-CONTEXT_DIM = 725
-ACTION_DIM = 10
+from babbler.brain.context import CONTEXT_DIM, MOUTH_DIM
+from babbler.learners.base import LABELS  # the one list of reward labels
+
+ACTION_DIM = MOUTH_DIM  # an action is the mouth's part of a context
 HL_DIM = 10
-LABELS = ("good", "none", "bad")
+REWARD_VALUE: dict[str, int] = {"good": 1, "none": 0, "bad": -1}
+"""A label's share of a robot's reward balance (good minus bad): the one map, for the store, the loop and reports."""
 SQLITE_MAX_INT = 2**63 - 1
 
 _CONTEXT_DTYPE = np.dtype("<f4")
@@ -125,6 +129,19 @@ class RewardRow:
 
 
 @dataclass(frozen=True)
+class RewardTally:
+    """A robot's applied rewards that are not undone, by label; ``balance`` is good minus bad."""
+
+    good: int = 0
+    none: int = 0
+    bad: int = 0
+
+    @property
+    def balance(self) -> int:
+        return sum(REWARD_VALUE[label] * getattr(self, label) for label in LABELS)
+
+
+@dataclass(frozen=True)
 class RewardUndo:
     """The event of undoing reward ``reward_id`` at ``undone_at`` (seconds); ``seq`` places it."""
 
@@ -216,6 +233,20 @@ def check_text(value: Any, name: str) -> None:
         raise TypeError(f"{name} must be a str, got {type(value).__name__}")
     if not value:
         raise ValueError(f"{name} must not be empty")
+
+
+# Controls (C0, C1 such as U+0085), format characters (bidi overrides such as U+202E, zero-width
+# characters), surrogates, private-use and unassigned code points, line and paragraph separators.
+_UNSHOWN_CATEGORIES = frozenset({"Cc", "Cf", "Cs", "Co", "Cn", "Zl", "Zp"})
+
+
+def check_shown_text(value: str, name: str) -> None:
+    """Text that people see as it is: no character that is invisible, reorders what follows, breaks a
+    line, or is no character at all (a lone surrogate). Raises ValueError naming the first one."""
+    for index, char in enumerate(value):
+        if unicodedata.category(char) in _UNSHOWN_CATEGORIES:
+            raise ValueError(f"{name} may not hold U+{ord(char):04X} (character {index + 1}): it is not shown as "
+                             "written (a control, an invisible or direction-changing character)")
 
 
 def check_finite(value: Any, name: str) -> None:

@@ -1,6 +1,6 @@
-import { useId, useRef, useState, type FormEvent } from 'react';
+import { useEffect, useId, useRef, useState, type FormEvent } from 'react';
 import { VoiceField } from './VoiceField';
-import { brainUrl, createRobot, deleteRobot, historyCsvUrl, importBrain, isConflict, LEARNERS, type Robot } from '../api/rest';
+import { brainUrl, createRobot, deleteRobot, fetchCatalog, historyCsvUrl, importBrain, isConflict, type Robot } from '../api/rest';
 
 interface Props {
   robots: Robot[];
@@ -23,12 +23,29 @@ function text(error: unknown): string {
 export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError, onAdopt, onReady }: Props) {
   const ids = useId();
   const [name, setName] = useState('');
-  const [learner, setLearner] = useState<string>(LEARNERS[0]);
-  const [voice, setVoice] = useState<string>('man');
+  // The learners and voices come from the server's registries (GET /api/catalog), the first of each chosen.
+  const [choices, setChoices] = useState<{ learners: string[]; voices: string[] }>({ learners: [], voices: [] });
+  const [learner, setLearner] = useState<string>('');
+  const [voice, setVoice] = useState<string>('');
   const [busy, setBusy] = useState(false);
   const [message, setMessage] = useState<{ ok: boolean; text: string } | null>(null);
   const fileRef = useRef<HTMLInputElement>(null);
   const selected = robots.find((r) => r.id === selectedId) ?? null;
+
+  useEffect(() => {
+    let live = true;
+    fetchCatalog()
+      .then((catalog) => {
+        if (!live) return;
+        setChoices({ learners: catalog.learners, voices: catalog.voices });
+        setLearner((l) => l || catalog.learners[0]);
+        setVoice((v) => v || catalog.voices[0]);
+      })
+      .catch((error: unknown) => live && setMessage({ ok: false, text: `The server's lists are missing: ${text(error)}` }));
+    return () => {
+      live = false;
+    };
+  }, []);
 
   const create = async (e: FormEvent) => {
     e.preventDefault();
@@ -130,14 +147,14 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
         <div className="field">
           <label htmlFor={`${ids}-learner`}>Learner</label>
           <select id={`${ids}-learner`} value={learner} onChange={(e) => setLearner(e.target.value)} data-testid="robot-learner">
-            {LEARNERS.map((l) => (
+            {choices.learners.map((l) => (
               <option key={l} value={l}>
                 {l}
               </option>
             ))}
           </select>
         </div>
-        <VoiceField id={`${ids}-voice`} value={voice} onChange={setVoice} testId="robot-voice" />
+        <VoiceField id={`${ids}-voice`} value={voice} onChange={setVoice} testId="robot-voice" voices={choices.voices} />
         <button type="submit" disabled={busy} data-testid="create-robot">
           Create robot
         </button>
