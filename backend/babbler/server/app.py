@@ -13,13 +13,13 @@ from fastapi import FastAPI, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
-from fastapi.staticfiles import StaticFiles
 
 from babbler import __version__
 from babbler.server import routes, ws
 from babbler.server.api_docs import render_docs
 from babbler.server.board import SharedSnapshot
 from babbler.server.access import Access
+from babbler.server.assets import HashedAssets
 from babbler.server.doorway import Doorway
 from babbler.server.hosts import HostPolicy
 from babbler.server.live import LiveHub
@@ -129,7 +129,8 @@ def _serve_page(app: FastAPI, dist: Path) -> None:
     """Serve the built web page (``npm run build`` → ``frontend/dist``), or say that it is missing.
 
     - ``/`` → ``index.html`` (revalidated on every load, so a rebuilt page shows at once);
-    - ``/assets/*`` → Vite's hashed bundles, the capture worklet included;
+    - ``/assets/*`` → Vite's hashed bundles, the capture worklet included: cached for a year, gzip
+      from the build's precompressed twins (:mod:`babbler.server.assets`);
     - ``/<name>`` → each other top-level file of ``dist`` (Vite copies ``frontend/public/`` there,
       e.g. ``favicon.svg``). The list is read once, when the app is built.
     """
@@ -148,7 +149,7 @@ def _serve_page(app: FastAPI, dist: Path) -> None:
     def index() -> FileResponse:
         return FileResponse(dist / "index.html", headers={"Cache-Control": "no-cache"})
 
-    app.mount("/assets", StaticFiles(directory=dist / "assets", check_dir=False), name="assets")
+    app.mount("/assets", HashedAssets(directory=dist / "assets", check_dir=False), name="assets")
     for path in sorted(dist.iterdir()):
         if path.is_file() and path.name != "index.html":
             app.add_api_route(f"/{path.name}", _file_endpoint(path), methods=["GET", "HEAD"], include_in_schema=False)

@@ -1,5 +1,6 @@
 import { useEffect, useId, useRef, useState, type FormEvent } from 'react';
-import { brainUrl, createRobot, deleteRobot, fetchCatalog, historyCsvUrl, importBrain, type Robot } from '../api/rest';
+import { VoiceField } from './VoiceField';
+import { brainUrl, createRobot, deleteRobot, fetchCatalog, historyCsvUrl, importBrain, isConflict, type Robot } from '../api/rest';
 
 interface Props {
   robots: Robot[];
@@ -49,13 +50,9 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
   const create = async (e: FormEvent) => {
     e.preventDefault();
     const trimmed = name.trim();
-    if (trimmed === '') {
-      setMessage({ ok: false, text: 'Give the robot a name.' });
-      return;
-    }
     setBusy(true);
     try {
-      const robot = await createRobot({ name: trimmed, learner, voice });
+      const robot = await createRobot({ ...(trimmed === '' ? {} : { name: trimmed }), learner, voice });
       await onRefresh();
       onAdopt?.(robot);
       onSelect(robot.id);
@@ -69,19 +66,25 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
     }
   };
 
-  const upload = async () => {
-    const file = fileRef.current?.files?.[0];
+  // A brain file whose robot's name is taken (a re-import): it waits here for a new name.
+  const [renaming, setRenaming] = useState<{ file: File; name: string } | null>(null);
+
+  const upload = async (file: File | undefined = fileRef.current?.files?.[0], as: string | null = null) => {
     if (file === undefined) return;
     setBusy(true);
     try {
-      const robot = await importBrain(file);
+      const robot = await importBrain(file, as);
+      setRenaming(null);
       await onRefresh();
       onAdopt?.(robot);
       onSelect(robot.id);
       setMessage({ ok: true, text: `Imported ${robot.name} as robot ${robot.id}.` });
       onReady?.();
     } catch (error) {
-      setMessage({ ok: false, text: `Import failed: ${text(error)}` });
+      if (isConflict(error) && /exists already/.test(text(error))) {
+        setRenaming({ file, name: as ?? '' });
+        setMessage({ ok: false, text: `${text(error)}: give the imported robot a new name.` });
+      } else setMessage({ ok: false, text: `Import failed: ${text(error)}` });
     } finally {
       setBusy(false);
       if (fileRef.current) fileRef.current.value = '';
@@ -106,6 +109,7 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
   return (
     <section className="card" aria-labelledby={`${ids}-title`}>
       <h2 id={`${ids}-title`}>Robot</h2>
+      <p className="hint">Optional: Start teaching makes a robot for you. Here you choose another, name a new one, or move one between computers.</p>
       <div className="field">
         <label htmlFor={`${ids}-pick`}>Teach</label>
         <select
@@ -129,13 +133,13 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
       )}
       <form className="create" onSubmit={(e) => void create(e)} aria-label="Create a robot">
         <div className="field">
-          <label htmlFor={`${ids}-name`}>Name</label>
+          <label htmlFor={`${ids}-name`}>Name (unique)</label>
           <input
             id={`${ids}-name`}
             value={name}
             maxLength={80}
             onChange={(e) => setName(e.target.value)}
-            placeholder="e.g. Ada"
+            placeholder="optional: a friendly one is picked"
             autoComplete="off"
             data-testid="robot-name"
           />
@@ -150,16 +154,7 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
             ))}
           </select>
         </div>
-        <div className="field">
-          <label htmlFor={`${ids}-voice`}>Voice</label>
-          <select id={`${ids}-voice`} value={voice} onChange={(e) => setVoice(e.target.value)} data-testid="robot-voice">
-            {choices.voices.map((v) => (
-              <option key={v} value={v}>
-                {v}
-              </option>
-            ))}
-          </select>
-        </div>
+        <VoiceField id={`${ids}-voice`} value={voice} onChange={setVoice} testId="robot-voice" voices={choices.voices} />
         <button type="submit" disabled={busy} data-testid="create-robot">
           Create robot
         </button>
@@ -194,6 +189,34 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
           Delete robot
         </button>
       </div>
+      {renaming && (
+        <form
+          className="rename"
+          aria-label="Name the imported robot"
+          onSubmit={(e) => {
+            e.preventDefault();
+            if (renaming.name.trim() !== '') void upload(renaming.file, renaming.name.trim());
+          }}
+        >
+          <div className="field">
+            <label htmlFor={`${ids}-rename`}>New name for the imported robot</label>
+            <input
+              id={`${ids}-rename`}
+              value={renaming.name}
+              maxLength={80}
+              autoComplete="off"
+              onChange={(e) => setRenaming({ ...renaming, name: e.target.value })}
+              data-testid="import-name"
+            />
+          </div>
+          <button type="submit" disabled={busy || renaming.name.trim() === ''} data-testid="import-as">
+            Import
+          </button>
+          <button type="button" className="secondary" onClick={() => setRenaming(null)}>
+            Cancel
+          </button>
+        </form>
+      )}
       {message && (
         <p className={message.ok ? 'ok' : 'error'} role={message.ok ? 'status' : 'alert'} data-testid="robot-message">
           {message.text}

@@ -80,7 +80,7 @@ def _edit_manifest(brain: bytes, edit: Callable[[dict], None]) -> bytes:
 
 def test_the_untouched_file_imports(school) -> None:
     client, _, brain = school
-    response = client.post("/api/robots/import", content=brain)
+    response = client.post("/api/robots/import", params={"name": "Ada again"}, content=brain)
     assert response.status_code == 201, response.text
 
 
