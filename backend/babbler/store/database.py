@@ -180,6 +180,10 @@ class SqlStore:
         """Every robot, oldest first."""
         return [_robot(row) for row in self._read("SELECT * FROM robots ORDER BY id")]
 
+    def robot_names(self) -> list[str]:
+        """Every robot's name, oldest first (no robot's configuration is read)."""
+        return [str(row["name"]) for row in self._read("SELECT name FROM robots ORDER BY id")]
+
     def count_robots(self) -> int:
         """How many robots there are (no robot's row is read)."""
         return int(self._read("SELECT COUNT(*) AS n FROM robots")[0]["n"])

@@ -56,6 +56,9 @@ class Store(Protocol):
     def list_robots(self) -> list[Robot]:
         """Every robot, oldest first."""
 
+    def robot_names(self) -> list[str]:
+        """Every robot's name, oldest first (no robot's configuration is read)."""
+
     def delete_robot(self, robot_id: int) -> None:
         """Delete a robot and everything of it; raises NotFoundError."""
 

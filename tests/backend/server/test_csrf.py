@@ -91,7 +91,8 @@ def test_the_page_itself_may_change_things(home: TestClient, created: dict) -> N
     own = {"origin": OWN, "sec-fetch-site": "same-origin"}
     brain = home.get(f"/api/robots/{created['id']}/brain").content
     assert home.post("/api/robots", json={"name": "Bo"}, headers=own).status_code == 201
-    imported = home.post("/api/robots/import", content=brain, headers={**own, "content-type": "application/octet-stream"})
+    imported = home.post("/api/robots/import", params={"name": "Ada again"}, content=brain,
+                         headers={**own, "content-type": "application/octet-stream"})
     assert imported.status_code == 201, imported.text
     assert home.post(f"/api/robots/{created['id']}/token", headers=own).status_code == 201
     assert home.delete(f"/api/robots/{created['id']}", headers=own).status_code == 204

@@ -43,7 +43,9 @@ def school(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[TestClien
 
 
 def _import(client: TestClient, payload: bytes) -> Any:
-    return client.post("/api/robots/import", content=payload, headers=OCTETS)
+    """Import under a fresh name (robot names are unique: a file's own name is taken by its robot)."""
+    name = f"Import {client.get('/api/robots').json()['count'] + 1}"
+    return client.post("/api/robots/import", params={"name": name}, content=payload, headers=OCTETS)
 
 
 def _refused(client: TestClient, payload: bytes, *needles: str) -> str:

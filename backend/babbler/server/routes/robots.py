@@ -94,7 +94,7 @@ def _room_for_one_more(store: Store, settings: Settings, metrics: Metrics) -> No
 
 def _free_name(store: Store, name: str | None) -> str:
     """``name``, or a friendly free one when None; a 409 when another robot has it (case aside)."""
-    taken = [robot.name for robot in store.list_robots()]
+    taken = store.robot_names()
     if name is None:
         return friendly_name(taken)
     if name_taken(name, taken):
@@ -147,12 +147,11 @@ def create_class(body: ClassCreate, store: StoreDep, hub: HubDep, access: Access
     robots, makes none. The answer has each robot's token and join link, once: print them now.
     """
     with _creating:
-        existing = store.list_robots()
-        if len(existing) + max(body.count, len(body.names)) > settings.max_robots:
+        taken = store.robot_names()  # names only: creating never reads a robot's configuration
+        if len(taken) + max(body.count, len(body.names)) > settings.max_robots:
             raise HTTPException(status_code=409, detail=(
                 f"the class would pass this server's maximum of {settings.max_robots} robots "
-                f"({len(existing)} exist already)"))
-        taken = [robot.name for robot in existing]
+                f"({len(taken)} exist already)"))
         for name in body.names:
             if name_taken(name, taken):
                 raise HTTPException(status_code=409, detail=f"a robot named {name!r} exists already (or is given "
