@@ -92,7 +92,9 @@ def test_the_host_pages_have_no_serious_violations(browser: Browser, strict_serv
         expect(page.get_by_role("heading", level=1)).to_contain_text("host view")
         page.wait_for_timeout(500)
         assert serious_violations(page) == []  # the token form
-        page.request.post(f"{strict_server.url}/api/robots", data={"name": "Axe", "voice": "man"})
+        created = page.request.post(f"{strict_server.url}/api/robots", data={"name": "Axe", "voice": "man"},
+                                    headers={"Authorization": f"Bearer {strict_server.host_token}"})
+        assert created.status == 201, created.text()  # a classroom server lets the host create robots
         page.goto(f"{strict_server.url}/?view=host&token={strict_server.host_token}")
         expect(page.get_by_test_id("host-grid")).to_be_visible(timeout=15_000)
         assert serious_violations(page) == []

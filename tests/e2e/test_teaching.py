@@ -21,6 +21,7 @@ from playwright.sync_api import Page, expect
 from websockets.sync.client import connect
 
 from babbler.body import Body
+from babbler.brain.babbling import ROBOT_LEARNER
 
 PROBE = "window.babblerProbe.teaching"
 
@@ -67,10 +68,10 @@ def test_create_a_robot_hear_it_and_reward_it(page: Page, watch, shot, api) -> N
     page.goto("/?probe")
     # Creating a robot from the page.
     page.get_by_test_id("robot-name").fill("Ada")
-    page.get_by_test_id("robot-learner").select_option("default")
+    page.get_by_test_id("robot-learner").select_option(ROBOT_LEARNER)  # the catalog's first, preselected
     page.get_by_test_id("robot-voice").select_option("man")
     page.get_by_test_id("create-robot").click()
-    expect(page.get_by_test_id("robot-message")).to_have_text(re.compile(r"^Created Ada \(robot \d+, default, man\)"))
+    expect(page.get_by_test_id("robot-message")).to_have_text(re.compile(rf"^Created Ada \(robot \d+, {ROBOT_LEARNER}, man\)"))
     robot_id = int(page.get_by_test_id("robot-select").input_value())
     assert any(r["id"] == robot_id and r["name"] == "Ada" and r["voice"] == "man" for r in api.robots())
 
