@@ -4,7 +4,8 @@ The robot's formants F1, F2 (Hz; the synthesizer's own settings of the utterance
 compared with the five core vowels' targets *in the robot's own voice* (Peterson & Barney
 averages, :mod:`babbler.mouth.vowels`). Frequencies go to Bark with Traunmüller's formula
 (1990, "Analytical expressions for the tonotopic sensory scale", J. Acoust. Soc. Am. 88(1),
-97-100), ``z = 26.81 f / (1960 + f) - 0.53``, and the distance is Euclidean in (z1, z2).
+97-100; :func:`babbler.teachers.metrics.hz_to_bark`, the one the listening teacher hears by), and the
+distance is Euclidean in (z1, z2).
 One Bark is roughly one critical band: within about 1 Bark of a target a listener hears that
 vowel (:data:`CLOSENESS_BARK` names the bands the page shows in words).
 """
@@ -16,6 +17,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 from babbler.mouth.vowels import CORE_VOWELS, get_vowel
+from babbler.teachers.metrics import hz_to_bark
 
 __all__ = ["CLOSENESS_BARK", "Closeness", "VowelMatch", "bark", "closeness", "nearest_vowel", "vowel_distances"]
 
@@ -29,7 +31,7 @@ def bark(frequency: float) -> float:
     """Bark of ``frequency`` (Hz, > 0) by Traunmüller (1990)."""
     if not (math.isfinite(frequency) and frequency > 0):
         raise ValueError(f"frequency must be a positive number of Hz, got {frequency!r}")
-    return 26.81 * frequency / (1960.0 + frequency) - 0.53
+    return float(hz_to_bark(frequency))
 
 
 def vowel_distances(f1: float, f2: float, voice: str, vowels: tuple[str, ...] = CORE_VOWELS) -> dict[str, float]:

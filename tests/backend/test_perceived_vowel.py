@@ -12,7 +12,8 @@ from babbler.perceived_vowel import bark, closeness, nearest_vowel, vowel_distan
 
 def test_bark_follows_traunmuller() -> None:
     assert bark(1000.0) == pytest.approx(26.81 * 1000 / 2960 - 0.53)
-    assert bark(200.0) == pytest.approx(1.9515, abs=1e-3)
+    low = 26.81 * 200 / 2160 - 0.53  # below 2 Bark, Traunmüller's end correction applies
+    assert bark(200.0) == pytest.approx(low + 0.15 * (2 - low))
     assert bark(500.0) < bark(1000.0) < bark(4000.0)  # monotonic
     with pytest.raises(ValueError):
         bark(0.0)
