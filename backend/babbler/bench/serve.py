@@ -1,60 +1,14 @@
 """``babbler bench serve``: a classroom on one server — many robots, each taught over its own socket.
 
-What it does, bounded in clients and in time (it stops by itself):
-
-1. starts a real server, ``python -m babbler serve`` on a free loopback port, in a
-   subprocess with a fresh database in a temporary folder, tokens required
-   (``BABBLER_REQUIRE_TOKENS=true``) and a host token of its own;
-2. creates ``--clients`` robots over REST with the host token, each getting its own token;
-3. connects one simulated browser per robot over a real WebSocket (the ``websockets``
-   client): Hello with the robot's token, then, until the end, microphone frames (kind 2,
-   48 kHz int16, one 0.1 s chunk every 0.1 s of a looping vowel — /a/, /i/, /u/, /ae/, /e/
-   in turn, a man's voice) and, for every utterance frame it receives (one tick per second),
-   a reward (good, none or bad at random) naming it;
-4. after ``--seconds``, stops sending, waits up to 3 s for the last acknowledgements, reads
-   the server's own metrics, closes the sockets and stops the server (SIGTERM).
-
-The JSON it prints (the first ``--warmup`` seconds are left out of the timings):
-
-- ``tick_p50_ms``, ``tick_p99_ms`` (and ``tick_max_ms``, ``ticks``): the server's tick time,
-  as the server measures it (``GET /api/host/metrics``, see :mod:`babbler.server.metrics`):
-  from the moment a tick was due to the moment its utterance frame was queued to the
-  robot's page — waiting for a worker thread and the GIL among all robots, the brain, the
-  synthesis and the commit of the tick's row included. ``state_*``: the same until the
-  tick's TickState (formants, spectrum, PCA) was queued;
-- ``ack_p50_ms``, ``ack_p99_ms`` (and ``ack_max_ms``, ``acks``): at the client, from sending a
-  reward to receiving its acknowledgement (which the server sends only after the commit);
-- ``errors``: ErrorMessages received + connections that failed + sockets closed without
-  being asked to + rewards never acknowledged (``error_detail`` splits them);
-- memory, the server process's resident set (``VmRSS`` of /proc/PID/status, sampled every second):
-  ``rss_start_mb`` at the end of the timing warm-up (``--warmup``), ``rss_warm_mb`` at the end of the
-  memory warm-up (``--memory-warmup``: the first connections, the SQLite page cache, the pages' and
-  robots' bounded buffers and the malloc arenas settle), ``rss_end_mb`` at the end, ``rss_max_mb``;
-  ``rss_growth_mb_per_min``: the least-squares slope of the samples after the memory warm-up, and
-  ``memory_flat``: whether that slope is at most :data:`FLAT_MB_PER_MIN` (1 MiB a minute: a
-  server creeping that fast would take a whole school day to grow by a third of its size).
-  "Flat after warm-up" means ``memory_flat`` over twenty minutes (``--seconds 1200``); with thirty
-  robots the warm-up itself takes about a quarter of an hour, as each context's learner fills its
-  bounded episode and posterior. The last such run: ``results/serve_30_clients_1200s.json``; how the
-  warm-up was measured and the creep found: ``docs/decisions/serve-memory-warmup.md``. A 60 s run
-  has less than a minute of samples after the memory warm-up: it still reports the slope;
-- ``server_cpu_percent``: the server process's CPU time (user + system, /proc/PID/stat) over
-  the measured part, per wall second (100 = one core); ``loadavg_1m``: the machine's load
-  when the run started (other work on the machine slows every tick).
-
-Several instances (``--instances N``): N servers on one database (``--db postgresql://…``, or
-a throwaway PostgreSQL server the bench starts and stops, durable: ``fsync`` on; ``--db
-postgresql`` asks for one with a single instance too). The robots
-are created on the first; robot *i*'s page connects to instance *i* mod N (a robot is served
-by one instance at a time: docs/deployment.md). The tick and state figures are then the
-worst instance's p99 and the median of the instances' p50 (``instances`` lists each one),
-``server_cpu_percent`` is the sum over the instances, and ``db_cpu_percent`` is PostgreSQL's
-(the postmaster and its children) when the bench started it.
-
-``--profile PATH``: every server thread is profiled on CPU time (:mod:`babbler.server.profiling`);
-instance *k* writes ``PATH.k`` and ``PATH.k.txt`` when it stops.
-
-Progress goes to stderr every 5 s.
+Bounded in clients and in time (it stops by itself): it starts ``python -m babbler serve`` (or
+``--instances`` of them on one database) on free loopback ports with tokens required, creates
+``--clients`` robots with the host token, connects one simulated browser per robot over a real
+WebSocket (microphone frames of a looping vowel, a random reward for every utterance), and after
+``--seconds`` reads the servers' metrics and stops them. It prints JSON: tick and state times as
+the server measures them, reward acknowledgement times at the client, errors, the server's
+memory over time (``memory_flat``: a slope of at most :data:`FLAT_MB_PER_MIN` after the memory
+warm-up) and CPU. Every field, the several-instance mode and ``--profile``:
+``docs/reference/bench-serve.md``.
 """
 
 from __future__ import annotations

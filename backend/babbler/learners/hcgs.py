@@ -84,41 +84,30 @@ class HCGS(Learner, CrossContextQueue):
     Parameters
     ----------
     dim, start, seed, repair : see :class:`~babbler.learners.base.Learner`
-    clusters : int >= 1, default=30
-        Micro-clusters per context (thesis §5.2.1: 30 after trying 10–100).
-    neighbours : int >= 1, default=15
-        Nearest micro-clusters in the DSKI interpolation (thesis: 15 of 30).
-    kernel_factor : float > 0, default=0.5
+    clusters, neighbours : int >= 1, default 30, 15
+        Micro-clusters per context, and how many the DSKI interpolation uses (thesis §5.2.1).
+    kernel_factor : float > 0, default 0.5
         DSKI kernel variance factor (eq. 5.9).
-    threshold : float > 0 or None, default=0.1·√dim
+    threshold : float > 0 or None, default 0.1·√dim
         Distance above which a new action opens a micro-cluster while the list is not full.
     n1, n2, m : amnesic parameters (eq. 5.6), default 20, 2000, 1000
     alpha, gamma : Q-learning rate and discount, default 0.1, 0.9
-    queue : int >= 1, default=3
+    queue : int >= 1, default 3
         Length of the prototype updating queue (eq. 5.19).
-    rewards : (3,) floats, default=(1, 0, -1)
+    rewards : (3,) floats, default (1, 0, -1)
         Q reward for Good, None, Bad.
-    temperature : float > 0, default=0.2
+    temperature : float > 0, default 0.2
         Boltzmann temperature θ0 (decays with maturity).
-    min_clusters : int >= 1, default=3
-        Explore until the list holds this many micro-clusters.
-    cg_iterations, line_iterations : int >= 1, default=3, 3
-    reorganise : "none" | "thesis" | "fixed", default="fixed"
-        Micro-cluster reorganisation (module docstring).
-    reorganise_every : int >= 1, default=1000
-        Steps between reorganisations under "thesis".
-    shrink : float in (0, 1), default=0.75
-        Exploration-box factor per "thesis" reorganisation.
-    radius0 : float in (0, 0.5], default=0.2
-        Initial half-width ρ of the "fixed" region (0.5 with centre 0.5 = the whole box).
-    follow : "exploit" | "best" | "none", default="exploit"
-        What the "fixed" region's centre follows between Goods: the latest CG result, the
-        best-Q centre, or nothing (ablations).
-    recycle : bool, default=True
-        "fixed": a far action reaching a full list re-seeds the stalest micro-cluster.
-    bad_threshold : int >= 1 or None, default=None
-        "fixed": Bads since the last Good above which the region returns to the last Good
-        action with ρ doubled (None = never).
+    min_clusters, cg_iterations, line_iterations : int >= 1, default 3, 3, 3
+        Explore until this many micro-clusters; conjugate-gradient and line-search iterations.
+    reorganise : "none" | "thesis" | "fixed", default "fixed"
+        Micro-cluster reorganisation (``docs/decisions/hcgs-reorganisation.md``); under "thesis"
+        every ``reorganise_every`` (1000) steps, the exploration box shrinking by ``shrink`` (0.75).
+    radius0, follow, recycle, bad_threshold
+        "fixed" only: the region's initial half-width (0.2); what its centre follows between
+        Goods ("exploit", "best" or "none"); whether a far action re-seeds the stalest
+        micro-cluster of a full list (True); Bads since the last Good after which the region
+        returns to the last Good action with its width doubled (None: never).
 
     Attributes
     ----------

@@ -1,53 +1,17 @@
 """The WebSocket protocol between the teaching page and a robot session (version 1).
 
-One WebSocket per robot session: ``/ws/robots/{robot_id}``. Text frames carry JSON
-messages, each an object with a ``type``; binary frames carry audio with a 16-byte header.
-The JSON messages are these pydantic models; ``shared/protocol.schema.json`` is generated
-from them (``python -m babbler.server.protocol > shared/protocol.schema.json``, checked by a
-test) and the frontend's TypeScript types are checked against it.
+One WebSocket per robot session, ``/ws/robots/{robot_id}``: text frames carry the JSON messages
+below (pydantic models, each with a ``type``), binary frames carry audio behind a 16-byte header
+(:func:`encode_audio` / :func:`decode_audio`: magic ``b"BBA1"``, kind, utterance id, sample rate,
+then int16 PCM). ``shared/protocol.schema.json`` is generated from the models
+(``python -m babbler.server.protocol > shared/protocol.schema.json``, checked by a test) and the
+frontend's types are checked against it. The frame layout, the order of frames and states, the
+close codes and the host socket are described in ``docs/reference/protocol.md``.
 
-Binary frames (all integers little-endian):
-
-==========  ======  ==========================================================
-offset      type    meaning
-==========  ======  ==========================================================
-0           4 B     magic: ``b"BBA1"``
-4           uint32  kind: 0 = robot utterance, 1 = teacher prompt (server → page),
-                    2 = microphone audio (page → server)
-8           uint32  utterance id (kind 0; the id rewards name); kind 2: 0, or the
-                    id of the robot utterance playing while it was recorded
-                    (an *echo* frame: heard as silence, never as the teacher)
-12          uint32  sample rate, Hz
-16          int16…  mono PCM samples (full scale 32767)
-==========  ======  ==========================================================
-
-Order: for a tick where the robot speaks, the kind-0 frame is sent first (so playback
-starts at once) and that tick's :class:`TickState`, with the same ``utterance_id``,
-follows; under a synthetic teacher a silent tick's prompt (kind 1) likewise precedes its
-state. Pages match frames and states by utterance id.
-
-Close codes the server uses: 1008 (origin not allowed, no hello in time, flooding), 1002
-(protocol version mismatch), 4401 (no token, where tokens are required), 4403 (a token that
-does not open this robot), 1013 (the server, or the robot, has its maximum of connections),
-4404 (no such robot, or it was deleted), 1001 (the server is shutting down), 1011 (the
-server is not started). Refusals are preceded by an :class:`ErrorMessage` "refused" saying
-why. Bad messages never close the socket: they are answered with an :class:`ErrorMessage`
-(see :mod:`babbler.server.ws`).
-
-Access: :attr:`Hello.token` carries the robot's token (from creating the robot, or the join
-link ``/?robot=ID&token=…``) or the host token; see :mod:`babbler.server.access`. A page that
-reconnects within the grace period resumes the same session and should re-send its
-unacknowledged rewards (a committed one is acknowledged again as "duplicate").
-
-The host view's socket ``/ws/host`` takes the same :class:`Hello` (with the host token) and
-then sends, every second, the JSON of ``GET /api/host/robots`` (``HostSnapshot`` in the
-OpenAPI spec, ``type: "host"``; also ``host_message`` in the schema file); it takes no other message.
-
-Client → server JSON: :class:`Hello` (first message), :class:`RewardMessage`,
-:class:`UndoMessage`, :class:`ControlMessage` (pause/resume), :class:`TeacherMessage`
-(who teaches: the person, or a synthetic teacher for the classroom demo),
-:class:`PacingMessage`. Server → client: :class:`Welcome`, :class:`TickState` (one per
-tick), :class:`RewardAck`, :class:`UndoAck`, :class:`ErrorMessage`, :class:`StatusMessage`.
+Client -> server: :class:`Hello` (first), :class:`RewardMessage`, :class:`UndoMessage`,
+:class:`ControlMessage`, :class:`TeacherMessage`, :class:`PacingMessage`. Server -> client:
+:class:`Welcome`, :class:`TickState`, :class:`RewardAck`, :class:`UndoAck`, :class:`ErrorMessage`,
+:class:`StatusMessage`.
 """
 
 from __future__ import annotations

@@ -19,80 +19,16 @@ PACINGS = ("continuous", "turn-taking")
 class Settings:
     """Everything the app needs to know about its environment.
 
-    Attributes:
-        host: interface to bind; 127.0.0.1 unless told otherwise.
-        port: TCP port.
-        db_path: the SQLite database file (created on first use), when ``database_url`` is unset.
-        database_url: ``postgresql://user:password@host:port/database`` to serve one school from one
-            database with several instances (``BABBLER_DATABASE_URL``; see docs/deployment.md), or None.
-        frontend_dist: the built web page (``frontend/dist``); served at ``/`` when present.
-        allowed_origins: browser origins (``"http://host:port"``) allowed to open a robot's
-            WebSocket besides the server's own; a request without an Origin header (a
-            non-browser client) is always allowed.
-        public_names: host names (no scheme, no port) by which browsers reach this server besides
-            its loopback names and bound address (``BABBLER_PUBLIC_NAMES``, comma-separated), e.g.
-            ``babbler.school.example``. A request or socket whose ``Host`` is on no list is
-            refused, and so is a page whose ``Origin`` is on none (see :mod:`babbler.server.hosts`).
-        max_message_bytes: largest WebSocket message (text or binary) a page may send;
-            bigger ones are answered with an ``ErrorMessage`` "too_large" and dropped.
-        max_messages_per_second: each connection's token bucket refills this many
-            messages per second (its burst is the same number); excess messages are
-            dropped with one "rate_limited" error per second.
-        flood_disconnect_after: a connection that has this many messages dropped within
-            10 seconds is closed with code 1008.
-        max_brain_file_bytes: largest brain file ``POST /api/robots/import`` accepts (413 beyond).
-        checkpoint_every: a live robot's brain is checkpointed every this many ticks
-            (and on pause, on its last disconnection and at shutdown).
-        tick_seconds: seconds between ticks of a new live session (0.1 to 5).
-        pacing: "continuous" or "turn-taking" for a new live session.
-        turn_timeout: turn-taking: longest wait for a reward after an utterance (seconds; the page can change it per robot).
-        teacher: who teaches a new live session: "human", "stage2" or "listening".
-        voice_rms: microphone chunks whose RMS (full scale 1.0) reaches this count as the
-            teacher's voice; 0.01 is -40 dBFS, well above a quiet room through a laptop mic.
-        hello_timeout: seconds a new connection has to send its Hello (the page sends it at once).
-        max_audio_seconds_per_second: seconds of microphone audio a connection may send per second
-            of wall time (a token bucket holding twice as much); frames beyond are dropped with a
-            "rate_limited" error. A page sends one second per second.
-        max_waiting_sockets: connections waiting for their Hello at once (they hold no connection
-            slot; see :mod:`babbler.server.doorway`); one more is refused (code 1013).
-        max_waiting_per_address: of those, from one client address (loopback excepted).
-        max_connections_per_address: connections past their Hello from one client address
-            (loopback excepted); one more is refused (code 1013).
-
-        require_tokens: whether every robot route and socket needs a token (see
-            :mod:`babbler.server.access`). None (the default) decides from ``host``: optional on a
-            loopback address (one person at home), mandatory on any other (a classroom).
-        host_token: the teacher's token (host view, robot list, import, any robot); at least 16
-            characters. None: a fresh random one each start (``babbler serve`` prints it).
-        open_creation: whether anyone who reaches the page may create a robot; False: creating
-            needs the host token or the class join link's token (see :mod:`babbler.server.access`).
-            None (the default) decides from :attr:`tokens_required`: open where tokens are not
-            required, reserved where they are (:attr:`creation_open`).
-        max_robots: robots the database may hold; creating or importing more is refused (409).
-        max_connections: WebSocket connections open at once, robot and host pages together;
-            one more is closed with code 1013.
-        max_connections_per_robot: pages connected to one robot at once; one more is refused
-            (code 1013).
-        max_brain_unpacked_bytes: the most an imported brain file may expand to (the sum of
-            its members' uncompressed sizes): a decompression bomb is refused before it is read.
-        reconnect_grace: seconds a robot whose last page dropped stays open, paused, waiting
-            for a page to come back (it then resumes the same live session); 0 closes at once.
-        host_update_seconds: period of the host socket's summaries (``/ws/host``).
-        host_curve_points: newest ticks per robot in the host view's curves.
-        durability: "rewards" (the default) or "full" (see :mod:`babbler.server.durability`).
-            Both: nothing committed is lost when the server is killed, and a reward is
-            acknowledged only once it is on the disk. "rewards" syncs the disk for rewards
-            (many at once) and lets tick commits skip the wait; "full" syncs every commit.
-        compute_slots: ticks and states computed at once, across all robots (0: one per CPU).
-        malloc_arenas: ``babbler serve`` limits the C library's malloc to this many arenas (glibc's
-            ``M_ARENA_MAX``; 0 leaves its default of 8 per CPU): each worker thread would otherwise
-            get an arena of its own that keeps its freed memory, and the server's resident memory
-            would creep up for minutes.
-        profile_to: write a CPU profile of every server thread there at shutdown (see
-            :mod:`babbler.server.profiling`), or None.
-        worker_threads: threads for brain and store work (the event loop's default executor):
-            each live robot may have a tick and a state in flight, and waits for the database
-            hold a thread, so a classroom needs more than Python's default (CPUs + 4).
+    Read from ``BABBLER_*`` environment variables by :meth:`from_env` (``BABBLER_`` + the attribute's
+    name in capitals; ``BABBLER_DB`` for ``db_path``), with the defaults below. The groups: where to listen and what to serve
+    (``host``, ``port``, ``db_path``, ``database_url``, ``frontend_dist``); who may connect
+    (``allowed_origins``, ``public_names``, ``require_tokens``, ``host_token``, ``open_creation``);
+    what an outsider can make the server spend (the ``max_*`` limits, ``flood_disconnect_after``,
+    ``hello_timeout``, ``max_audio_seconds_per_second``); how robots live (``checkpoint_every``,
+    ``tick_seconds``, ``pacing``, ``turn_timeout``, ``teacher``, ``voice_rms``, ``reconnect_grace``,
+    ``durability``); and how the process runs (``compute_slots``, ``malloc_arenas``,
+    ``worker_threads``, ``profile_to``, ``host_update_seconds``, ``host_curve_points``). Each
+    attribute's meaning and units: ``docs/reference/settings.md``.
     """
 
     host: str = "127.0.0.1"

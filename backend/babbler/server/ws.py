@@ -1,56 +1,16 @@
 """The WebSocket endpoints: ``/ws/robots/{robot_id}``, one page's connection to a live robot, and
 ``/ws/host``, the host view (:func:`host_socket`).
 
-Every connection goes through the same gates, in order, and nothing a page sends can stop
-the robot or touch its brain except the messages of the protocol:
-
-1. **Host and origin.** A ``Host`` that does not name this server is refused before the
-   socket is accepted (:class:`~babbler.server.security.RequestGuard`). A browser's Origin
-   must pass :meth:`HostPolicy.origin_allowed <babbler.server.hosts.HostPolicy.origin_allowed>`
-   (a host on the server's list, never merely the Host the client sent); otherwise the socket
-   is accepted only to be closed with code 1008. No Origin header means a non-browser client
-   (a script, the latency bench): allowed. (Cross-site WebSocket hijacking needs a browser,
-   and browsers always send Origin.)
-2. **Doorway.** Until its Hello a socket holds no connection slot: it waits in the doorway
-   (:mod:`babbler.server.doorway`), which takes :attr:`Settings.max_waiting_sockets` at once
-   and :attr:`Settings.max_waiting_per_address` per client address; one more gets "refused"
-   and code 1013.
-3. **Robot.** An unknown robot: closed with code 4404 — at once where tokens are not required,
-   and only after the token check (5) where they are, so that a stranger cannot learn which
-   robots exist.
-4. **Hello.** The first message must be :class:`~babbler.server.protocol.Hello` within
-   :attr:`Settings.hello_timeout` (else code 1008); another message first gets an
-   ``ErrorMessage`` "protocol" and the page may still say hello. A wrong protocol version
-   gets "protocol" and code 1002.
-5. **Token.** ``Hello.token`` is checked as every request is (:mod:`babbler.server.access`):
-   the robot's token or the host token opens the robot; no token passes only where tokens
-   are not required. Refused: an ``ErrorMessage`` "refused", then code 4401 (no token) or
-   4403 (a token that does not open this robot). The token is only ever read from the
-   Hello, never from the socket's URL.
-6. **Room.** Past its token, a socket takes one of the :attr:`Settings.max_connections` slots
-   (robot and host pages together), :attr:`Settings.max_connections_per_address` at most per
-   client address, and a robot's page one of its :attr:`Settings.max_connections_per_robot`:
-   otherwise "refused", then code 1013. Then :class:`Welcome`, and the robot's broadcasts.
-7. **Flood control.** A token bucket per connection (:attr:`Settings.max_messages_per_second`
-   per second, the same burst): excess messages are dropped, with at most one
-   "rate_limited" error a second; a connection with more than
-   :attr:`Settings.flood_disconnect_after` drops within 10 s is closed with code 1008.
-8. **Size.** A message over :attr:`Settings.max_message_bytes`: "too_large", dropped.
-9. **Validation.** Text frames: JSON ("bad_json" otherwise), then the pydantic
-   ``client_message_adapter`` ("bad_message" naming each wrong field or the unknown type).
-   Binary frames: :func:`~babbler.server.protocol.decode_audio`, only kind 2 (microphone)
-   and only rates the ear takes ("bad_audio" with the reason otherwise), and at most
-   :attr:`Settings.max_audio_seconds_per_second` seconds of audio per second of wall time
-   (:class:`_AudioBudget`: beyond, dropped with at most one "rate_limited" error a second).
-
-Each error is answered with an :class:`ErrorMessage` and the connection carries on. Every limit
-hit is also a WARNING line on the logger ``babbler.server`` (:meth:`~babbler.server.metrics.Metrics.limit`).
-
-Reconnecting. A page whose socket dropped opens a new one and says hello again (with the
-same token); within :attr:`Settings.reconnect_grace` seconds it is attached to the same live
-session (see :class:`~babbler.server.live.LiveHub`), so it should re-send every reward it
-has no acknowledgement for: each is applied once — a second sending of a committed reward
-is acknowledged as "duplicate".
+Every connection passes the same gates, in order: Host and Origin
+(:class:`~babbler.server.security.RequestGuard`, :class:`~babbler.server.hosts.HostPolicy`), the
+doorway for sockets that have not said Hello (:mod:`babbler.server.doorway`), the robot, the Hello
+(:attr:`Settings.hello_timeout`), the token (:mod:`babbler.server.access`), a connection slot, flood
+control, the message size and validation (:mod:`babbler.server.protocol`, :class:`_AudioBudget`).
+Each bad message is answered with an :class:`~babbler.server.protocol.ErrorMessage` and the
+connection carries on; each limit hit is logged (:meth:`~babbler.server.metrics.Metrics.limit`).
+A page that reconnects within :attr:`Settings.reconnect_grace` rejoins the same live session and
+re-sends its unacknowledged rewards. The gates, their close codes and limits in full:
+``docs/reference/websocket-gates.md``.
 """
 
 from __future__ import annotations

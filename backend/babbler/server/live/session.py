@@ -1,69 +1,17 @@
 """One robot, live: its tick loop run in real time for the pages connected to it — transport only.
 
-The robot's loop is :class:`babbler.brain.session.TeachingSession`, the same for every
-teacher and the same as ``babbler train``'s: clock, pacing, reward delivery, the tick log,
-checkpoints and the resume path are all there. A :class:`LiveSession` holds one robot's
-loop while at least one page is connected (the teacher's laptop and the class projector see
-the same robot: every message is broadcast to all its pages) and does what a server does:
+The robot's loop is :class:`babbler.brain.session.TeachingSession`, the same for every teacher and
+for ``babbler train`` (clock, pacing, reward delivery, the tick log, checkpoints, resume). A
+:class:`LiveSession` holds one robot's loop while a page is connected and does what a server
+does: broadcasts the loop's ticks to every page (the utterance frame first, then its
+:class:`TickState`), hands microphone chunks and reward buttons to the
+:class:`~babbler.teachers.human.HumanTeacher`, and runs brain and store work in worker threads under
+the session's lock (heavy parts also take one of the hub's ``compute`` slots). It is opened by
+:class:`~.hub.LiveHub` through the loop's resume path and closed with a checkpoint.
 
-- **peers**: broadcasts the loop's ticks (a binary utterance or prompt frame, then a
-  :class:`TickState`), acknowledges rewards and undos, says what changed (:class:`StatusMessage`);
-- **page input**: microphone chunks and reward buttons go to the human teacher
-  (:class:`~babbler.teachers.human.HumanTeacher`), whose rewards the loop delivers at
-  once; page rewards are refused while a synthetic teacher teaches;
-- **threads and locks**: brain and store work runs in worker threads
-  (``asyncio.to_thread``) under the session's lock, so the event loop stays free for many
-  robots and a reward cannot interleave with a tick. The heavy parts (a tick, a state) also
-  take one of the hub's ``compute`` slots (:attr:`Settings.compute_slots`): with thirty
-  robots, thirty threads fighting for the GIL would each wait behind the others at every
-  step; a few at a time finish sooner. The state shown per tick (formants, spectrum, PCA) is
-  computed afterwards by a separate publisher task, off the lock; for a speaking tick the
-  binary utterance frame goes out first and the :class:`TickState` with the same
-  ``utterance_id`` follows it.
-
-It is opened by :class:`~.hub.LiveHub` from the store (the loop's resume path, :mod:`.replay`),
-always in a new store session with a fresh teacher of the kind the checkpoint names, and
-closed, with a checkpoint, when its last page leaves.
-
-Clock. The loop's real clock (:class:`~babbler.brain.clock.RealClock`): unix time at
-opening, moved forward by ``time.monotonic``, never earlier than the newest time in the
-robot's log (so the brain's reward windows stay ordered across restarts). ``TickState.time``
-is that clock minus the session's opening time.
-
-Phase. When other robots are live or opening, a session's first tick falls at a random point
-of its first tick period, and its first checkpoint after a random number of ticks (1 to
-``checkpoint_every``), so robots that open at the same moment (a class starting together,
-every page reconnecting after a restart) do not all tick, nor checkpoint, in the same
-instant and queue for the CPU and the database together. A lone robot ticks at once.
-
-Pacing: the loop's rule (:mod:`babbler.brain.session`). In turn-taking, when the page's
-reward for the awaited utterance is committed the loop's next tick is due at once and the
-reward handler wakes the tick task, so the next utterance follows the click by the tick's
-own compute time.
-
-Undo (design choice). The learner uses a reward the moment it arrives, and in
-turn-taking mode it has usually proposed again before a person could click "undo"; the
-propose/feedback contract has no way back. So undo does not touch the learner: it marks
-the reward undone in the store (an event of its own, shown in the history and left out of
-the reward balance), and :class:`~babbler.server.protocol.UndoAck` says
-``learner_affected: true`` — the learner had already learned from it. Replay therefore
-ignores undo events. Each page can undo the rewards it gave, newest first (its newest
-:data:`UNDO_KEPT`; the page itself lists only its last twenty).
-
-Durability: the loop commits every tick and reward before anything is sent about it, and a
-reward (or an undo) is acknowledged only once its commit is on the disk
-(:meth:`Store.make_durable <babbler.store.Store.make_durable>`); a checkpoint is written every ``checkpoint_every`` ticks
-(see "Phase"), on pause, when the session closes and at shutdown.
-
-Detached. When its last page drops, the hub keeps the session open for
-``reconnect_grace`` seconds, *detached*: it does not tick (nobody would hear or reward
-it), and a page that reconnects within the grace period is attached to this very session
-— same brain, same utterance ids, same reward windows — so a reward the page re-sends
-after reconnecting is applied, or acknowledged as "duplicate" when its first sending was
-already committed. Only then does the hub close it.
-
-Host view: :meth:`host_row`, from the loop's events (:class:`~babbler.brain.progress.Progress`,
-started from the store when the session opens).
+Clock, start phase, turn-taking wake-up, undo (which marks a reward undone and leaves the learner
+as it is), durability (a reward is acknowledged only once committed to disk) and the detached
+grace period are explained in ``docs/decisions/live-session.md``.
 """
 
 from __future__ import annotations
