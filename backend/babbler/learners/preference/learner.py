@@ -101,8 +101,8 @@ class PreferenceLearner(Learner):
         candidates = self._candidates()
         if self.repair is not None:
             candidates = np.array([np.clip(self.repair(c), 0.0, 1.0) for c in candidates])
-        info = self.posterior.channel.information(self.posterior.bin_shares(candidates, self.previous))
-        distance = self.posterior.expected_distance(candidates)
+        shares, distance = self.posterior.candidate_outlook(candidates, self.previous)
+        info = self.posterior.channel.information(shares)
         # A sound compared with itself tells nothing, and a person hearing it again and again would
         # think the robot stuck: never the previous utterance again.
         info[np.all(np.abs(candidates - self.previous) < 1e-9, axis=1)] = -np.inf

@@ -122,15 +122,13 @@ class ComparisonPosterior:
         """Effective sample size of the weights."""
         return float(1.0 / np.sum(self.weights ** 2))
 
-    def bin_shares(self, candidates: np.ndarray, previous: np.ndarray) -> np.ndarray:
-        """(m, 3) posterior probability of each bin for each candidate (m, dim) heard after ``previous`` (dim,)."""
-        deltas = self._distances(self.points, previous[None]) - self._distances(self.points, candidates)  # (n, m)
-        bins = _bins(deltas, self.log_tau)
-        return np.stack([(bins == b).T.astype(np.float64) @ self.weights for b in range(BINS)], axis=1)
-
-    def expected_distance(self, candidates: np.ndarray) -> np.ndarray:
-        """(m,) posterior mean Euclidean distance of each candidate (m, dim) from the target."""
-        return self.weights @ self._distances(self.points, candidates)
+    def candidate_outlook(self, candidates: np.ndarray, previous: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """For candidates (m, dim) heard after ``previous`` (dim,): the posterior probability of each
+        bin, (m, 3), and the posterior mean distance from the target (learned metric), (m,)."""
+        distances = self._distances(self.points, candidates)                         # (n, m)
+        bins = _bins(self._distances(self.points, previous[None]) - distances, self.log_tau)
+        shares = np.stack([(bins == b).T.astype(np.float64) @ self.weights for b in range(BINS)], axis=1)
+        return shares, self.weights @ distances
 
     # ------------------------------------------------------------- learning
     def add(self, previous: np.ndarray, current: np.ndarray, label: int) -> None:
@@ -152,13 +150,14 @@ class ComparisonPosterior:
 
     def _score_learning_rates(self, bins: np.ndarray, label: int) -> None:
         """Score each learning rate by how well its posterior predicted ``label`` (bins (n,)), then take the best."""
+        if not self.tempering:
+            return  # the scores only choose eta
         likelihood = self.channel.table[bins, label]
         predicted = np.array([self._weights(self.loglik, eta) @ likelihood for eta in ETAS])
         self.scores = _SCORE_DISCOUNT * self.scores + np.log(np.maximum(predicted, 1e-300))
-        if self.tempering:
-            # The largest learning rate that predicted within _ETA_MARGIN nats of the best: full
-            # Bayes unless the evidence against it is clear.
-            self.eta = ETAS[int(np.flatnonzero(self.scores >= self.scores.max() - _ETA_MARGIN)[0])]
+        # The largest learning rate that predicted within _ETA_MARGIN nats of the best: full
+        # Bayes unless the evidence against it is clear.
+        self.eta = ETAS[int(np.flatnonzero(self.scores >= self.scores.max() - _ETA_MARGIN)[0])]
 
     def _refit(self) -> None:
         """One EM round for the channel (Dawid & Skene 1979), then the particles' weights under it."""
