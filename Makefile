@@ -23,11 +23,13 @@ CHROMIUM := /usr/bin/chromium
 
 install: $(STAMPS)/python $(STAMPS)/frontend-build
 
-# Debian packages the app needs at run time (python3-venv for the virtualenv, nodejs/npm to build the page).
+# Debian packages the app needs (python3-venv for the virtualenv, nodejs/npm to build the page, espeak-ng
+# for voices that are not the robot's own in the tests and `babbler bench contexts`).
 install-system:
 	@missing=""; \
 	$(PYTHON) -c 'import venv, ensurepip' 2>/dev/null || missing="$$missing python3-venv"; \
 	command -v npm >/dev/null || missing="$$missing nodejs npm"; \
+	command -v espeak-ng >/dev/null || missing="$$missing espeak-ng"; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing Debian packages:$$missing"; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \

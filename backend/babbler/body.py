@@ -10,7 +10,8 @@ coordinates, the unit action box ``[0, 1]^10`` (order of
 - :meth:`Body.target_action` — a vowel's target for this voice, in the box;
 - :meth:`Body.rest_action` — the posture the robot starts from (its voice's defaults);
 - :meth:`Body.calibration` — prior statistics of ear and mouth vectors for the context
-  normaliser (thesis §4.2.2: "estimated by simulation data").
+  normaliser (thesis §4.2.2: "estimated by simulation data"), the ear read through a view
+  (:mod:`babbler.ear.request`).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from functools import cache
 import numpy as np
 
 from babbler import ear as ear_module
+from babbler.ear.request import LEGACY_VIEW, ear_view
 from babbler.mouth import get_voice, hl_space, render, vowel_target
 
 SAMPLE_RATE = 11025
@@ -79,9 +81,11 @@ class Body:
         return render(params, voice, sample_rate=SAMPLE_RATE, duration=self.utterance_seconds,
                       seed=int(rng.integers(2**31)))
 
-    def calibration(self) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
-        """((ear mean, ear variance), (mouth mean, mouth variance)) over random feasible utterances."""
-        return _calibration(self.voice)
+    def calibration(self, view: str = LEGACY_VIEW) -> tuple[tuple[np.ndarray, np.ndarray],
+                                                             tuple[np.ndarray, np.ndarray]]:
+        """((ear mean, ear variance), (mouth mean, mouth variance)) over random feasible utterances,
+        the ear vectors read through the ear view ``view``."""
+        return _calibration(self.voice, view)
 
 
 @cache
@@ -100,7 +104,7 @@ def _cue(vowel: str) -> np.ndarray:
 
 
 @cache
-def _calibration(voice: str) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+def _calibration(voice: str, view: str) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
     # Vowel-like babble: random pitch and formants, the voice's own source settings. (Random
     # source settings too would make breathy and silent utterances dominate the ear's
     # variance and squeeze the vowels together.)
@@ -109,9 +113,10 @@ def _calibration(voice: str) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.nd
     actions = np.repeat(rest[None, :], _CALIBRATION_UTTERANCES, axis=0)
     actions[:, :5] = rng.random((_CALIBRATION_UTTERANCES, 5))
     actions = np.array([hl_space.repair(a) for a in actions])
+    read = ear_view(view).read
     ears = np.array([
-        ear_module.encode(render(hl_space.from_unit(a), voice, sample_rate=SAMPLE_RATE, duration=1.0, seed=i),
-                          SAMPLE_RATE)
+        read(ear_module.encode(render(hl_space.from_unit(a), voice, sample_rate=SAMPLE_RATE, duration=1.0,
+                                      seed=i), SAMPLE_RATE))
         for i, a in enumerate(actions)
     ])
     return (ears.mean(axis=0), ears.var(axis=0)), (actions.mean(axis=0), actions.var(axis=0))

@@ -39,10 +39,14 @@ from babbler import learners as learner_registry
 from babbler.body import Body
 from babbler.brain.babbling import learner_options, robot_learner
 from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
+from babbler.ear.request import CURRENT_VIEW
 from babbler.learners.abilities import CrossContextQueue
 from babbler.memory.tree import IHDRTree
 
-BRAIN_STATE_VERSION = 1
+# 2: the context's ear block is read through an ear view (``normalizer.ear_view``); a version-1
+# brain has none and keeps hearing the raw frames ("frames"), in whose units its memory lies.
+BRAIN_STATE_VERSION = 2
+READABLE_BRAIN_VERSIONS = (1, 2)
 PROTOTYPE_QUEUE = 3  # the brain's prototype updating queue across contexts (HCGS's own default length)
 
 
@@ -60,8 +64,8 @@ class BrainConfig:
     seed
         master seed; learners are seeded from it and their context id.
     delta
-        IHDR novelty threshold in normalised-context units (see :mod:`.context`); why 3.5:
-        ``docs/decisions/context-normalisation.md``.
+        IHDR novelty threshold in normalised-context units (see :mod:`.context`); why 5.5:
+        ``docs/decisions/one-vowel-one-context.md``.
     reward_window
         seconds after an utterance during which its reward is applied.
     leaf_cap
@@ -74,7 +78,7 @@ class BrainConfig:
     learner: str = "default"
     voice: str = "child"
     seed: int = 0
-    delta: float = 3.5
+    delta: float = 5.5
     reward_window: float = 3.0
     leaf_cap: int = 200
     babbling: bool = True
@@ -236,14 +240,16 @@ class Brain:
     recent_prototypes: deque[tuple[int, int, int]] = field(default_factory=lambda: deque(maxlen=PROTOTYPE_QUEUE))
 
     @classmethod
-    def create(cls, config: BrainConfig) -> "Brain":
-        """A newborn brain: empty memory, normaliser primed with the body's calibration."""
+    def create(cls, config: BrainConfig, ear_view: str = CURRENT_VIEW) -> "Brain":
+        """A newborn brain: empty memory, normaliser primed with the body's calibration; its ear block is
+        read through ``ear_view`` (:data:`babbler.ear.request.EAR_VIEWS`; another than the current one
+        only to compare with the robot of an older version)."""
         body = Body(config.voice)
-        ear_prior, mouth_prior = body.calibration()
+        ear_prior, mouth_prior = body.calibration(ear_view)
         return cls(
             config=config,
             body=body,
-            normalizer=ContextNormalizer(ear_prior, mouth_prior, mouth_center=body.rest_action),
+            normalizer=ContextNormalizer(ear_prior, mouth_prior, mouth_center=body.rest_action, ear_view=ear_view),
             memory=IHDRTree(CONTEXT_DIM, leaf_capacity=config.leaf_cap, novelty_threshold=config.delta,
                             search_width=3, seed=config.seed),
         )
@@ -425,8 +431,9 @@ def validate_brain_tree(state: Any) -> None:
     """
     if not isinstance(state, dict):
         raise ValueError("a brain must be a mapping")
-    if state.get("version") != BRAIN_STATE_VERSION:
-        raise ValueError(f"unsupported brain state version {state.get('version')!r} (expected {BRAIN_STATE_VERSION})")
+    version = state.get("version")
+    if isinstance(version, bool) or version not in READABLE_BRAIN_VERSIONS:
+        raise ValueError(f"unsupported brain state version {version!r} (readable: {READABLE_BRAIN_VERSIONS})")
     for key, kind in [("config", dict), ("normalizer", dict), ("memory", dict), ("learners", dict),
                       ("tick_count", int), ("next_utterance_id", int), ("outstanding", list), ("resolved", list)]:
         if not isinstance(state.get(key), kind) or isinstance(state.get(key), bool):

@@ -18,6 +18,11 @@ data") worth ``prior_weight`` observations, and then follow only the contexts th
 prototypes (thesis: "in later course this can be done on the fly"); statistics and centres are
 saved with the brain. Why only new prototypes, and why the prior weighs 2000 observations:
 ``docs/decisions/context-normalisation.md``.
+
+The ear block is the ear vector read through a named view (:mod:`babbler.ear.request`):
+a new brain hears the request's voiced part (``"voiced-mean"``), a brain saved before views
+existed the raw frames (``"frames"``); the view is saved with the statistics, which are in
+its units (``docs/decisions/one-vowel-one-context.md``).
 """
 
 from __future__ import annotations
@@ -25,6 +30,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
+from babbler.ear.request import LEGACY_VIEW, ear_view
 
 EAR_DIM = 715
 MOUTH_DIM = 10
@@ -97,6 +104,9 @@ class ContextNormalizer:
     mouth_center : (10,)
         the mouth block's fixed centre (the rest posture); defaults to
         the prior mean.
+    ear_view
+        name of the view the ear vector is read through
+        (:data:`babbler.ear.request.EAR_VIEWS`); the ear prior is in its units.
     """
 
     def __init__(
@@ -105,11 +115,17 @@ class ContextNormalizer:
         mouth_prior: tuple[np.ndarray, np.ndarray],
         prior_weight: float = 2000.0,
         mouth_center: np.ndarray | None = None,
+        ear_view: str = LEGACY_VIEW,
     ) -> None:
+        self._set_view(ear_view)
         self.ear = RunningVariance(ear_prior[0], ear_prior[1], prior_weight)
         self.mouth = RunningVariance(mouth_prior[0], mouth_prior[1], prior_weight)
         self.ear_center = np.array(ear_prior[0], dtype=np.float64)
         self.mouth_center = np.array(mouth_prior[0] if mouth_center is None else mouth_center, dtype=np.float64)
+
+    def _set_view(self, name: str) -> None:
+        self.ear_view = name
+        self._view = ear_view(name)
 
     @staticmethod
     def _scale(stats: RunningVariance) -> float:
@@ -121,23 +137,29 @@ class ContextNormalizer:
         return self._scale(self.ear), self._scale(self.mouth)
 
     def observe(self, ear: np.ndarray, mouth: np.ndarray) -> None:
-        """Update the running statistics with one heard context."""
-        self.ear.observe(ear)
+        """Update the running statistics with one heard context (the ear's only if the view heard sound)."""
+        if not self._view.is_silent(ear):
+            self.ear.observe(self._view.read(ear))
         self.mouth.observe(mouth)
 
     def normalize(self, ear: np.ndarray, mouth: np.ndarray) -> np.ndarray:
-        """(725,) float64: ``[(ear - c_ear) · s_ear, (mouth - c_mouth) · s_mouth]``."""
+        """(725,) float64: ``[(view(ear) - c_ear) · s_ear, (mouth - c_mouth) · s_mouth]``."""
         ear_scale, mouth_scale = self.scales
-        return np.concatenate([(np.asarray(ear, dtype=np.float64) - self.ear_center) * ear_scale,
+        return np.concatenate([(self._view.read(ear) - self.ear_center) * ear_scale,
                                (np.asarray(mouth, dtype=np.float64) - self.mouth_center) * mouth_scale])
 
     def state_dict(self) -> dict[str, Any]:
         return {"ear": self.ear.state_dict(), "mouth": self.mouth.state_dict(),
-                "ear_center": self.ear_center.copy(), "mouth_center": self.mouth_center.copy()}
+                "ear_center": self.ear_center.copy(), "mouth_center": self.mouth_center.copy(),
+                "ear_view": self.ear_view}
 
     @classmethod
     def from_state_dict(cls, state: dict[str, Any]) -> "ContextNormalizer":
         normalizer = cls.__new__(cls)
+        view = state.get("ear_view", LEGACY_VIEW)  # absent in brains saved before the views
+        if not isinstance(view, str):
+            raise ValueError("ear_view must be a view name")
+        normalizer._set_view(view)
         normalizer.ear = RunningVariance.from_state_dict(state["ear"], EAR_DIM)
         normalizer.mouth = RunningVariance.from_state_dict(state["mouth"], MOUTH_DIM)
         for name, dim in (("ear_center", EAR_DIM), ("mouth_center", MOUTH_DIM)):

@@ -37,6 +37,8 @@ __all__ = [
     "N_FRAMES",
     "N_MEL_FILTERS",
     "SAMPLE_RATE",
+    "band_cepstra",
+    "band_log_energies",
     "cepstra",
     "encode",
     "frame_cepstra",
@@ -106,7 +108,30 @@ def frame_cepstra(frames: np.ndarray) -> np.ndarray:
     emphasised *= window
     spectrum = np.fft.rfft(emphasised, axis=1)
     power = spectrum.real**2 + spectrum.imag**2
-    return np.log(np.maximum(power @ filterbank, LOG_FLOOR)) @ dct
+    return band_cepstra(np.log(np.maximum(power @ filterbank, LOG_FLOOR)))
+
+
+def band_log_energies(coefficients: np.ndarray) -> np.ndarray:
+    """The smoothed log mel energies that frames' 13 cepstra stand for (the inverse of the truncated DCT).
+
+    Parameters
+    ----------
+    coefficients : np.ndarray [shape=(n, 13)]
+        c0..c12 per frame.
+
+    Returns
+    -------
+    np.ndarray [shape=(n, 24), float64]
+        Natural-log energies of the 24 mel filters, smoothed across filters by the truncation.
+    """
+    _, _, dct = _analysis_matrices()
+    return np.asarray(coefficients, dtype=np.float64) @ dct.T
+
+
+def band_cepstra(log_energies: np.ndarray) -> np.ndarray:
+    """c0..c12 of frames given as (n, 24) natural-log mel energies: the ear's DCT, shape (n, 13)."""
+    _, _, dct = _analysis_matrices()
+    return np.asarray(log_energies, dtype=np.float64) @ dct
 
 
 def validate_audio(audio: object) -> np.ndarray:
