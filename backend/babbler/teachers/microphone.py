@@ -8,7 +8,10 @@ voice threshold (:attr:`babbler.server.settings.Settings.voice_rms`, -40 dBFS by
 snapshots the queue's newest second, and that snapshot is the context's ear input until
 the teacher speaks again. Silence after speech does not erase it, so a tick that falls in
 a pause still answers the last vowel; before the teacher has said anything the ear input
-is one second of silence.
+is one second of silence. An utterance counts once it has lasted
+:data:`MIN_VOICED_SECONDS` of voiced chunks, or when it ends (the next chunk is not voice)
+if it is shorter: a tick that falls in the first instants of a vowel still answers the
+vowel before, instead of a few frames of onset (docs/decisions/one-vowel-one-context.md).
 
 Cost. Chunks are only *queued* when they arrive (on the event loop: a finiteness and rate
 check and their RMS); the ear runs when the robot needs its input (:meth:`MicrophoneContext.ear`,
@@ -34,9 +37,10 @@ import numpy as np
 from babbler.ear import FrameQueue
 from babbler.ear.resample import validate_sample_rate
 
-__all__ = ["MAX_PENDING_SECONDS", "MicrophoneContext"]
+__all__ = ["MAX_PENDING_SECONDS", "MIN_VOICED_SECONDS", "MicrophoneContext"]
 
 MAX_PENDING_SECONDS = 2.0
+MIN_VOICED_SECONDS = 0.15
 
 
 class MicrophoneContext:
@@ -59,6 +63,8 @@ class MicrophoneContext:
         self._pending_seconds = 0.0
         self._queue: FrameQueue | None = None
         self._voice: np.ndarray | None = None
+        self._candidate: np.ndarray | None = None  # the newest second of an utterance too short to count yet
+        self._utterance_seconds = 0.0  # voiced seconds of the utterance being heard
         self._voice_heard = False
         self.chunks_heard = 0
         self.voiced_chunks = 0
@@ -109,14 +115,42 @@ class MicrophoneContext:
             with self._lock:
                 chunks, self._chunks = self._chunks, []
                 self._pending_seconds = 0.0
-            if not chunks:
-                return
-            last_voiced = max((i for i, chunk in enumerate(chunks) if chunk[2]), default=-1)
-            if last_voiced >= 0:
-                self._stream(chunks[: last_voiced + 1])
+            done = 0
+            for index, snapshot in self._snapshot_points(chunks):
+                self._stream(chunks[done : index + 1])
+                done = index + 1
                 assert self._queue is not None
-                self._voice = self._queue.latest_second()
-            self._stream(chunks[last_voiced + 1 :])
+                heard = self._queue.latest_second()
+                if snapshot:
+                    self._voice, self._candidate = heard, None
+                else:
+                    self._candidate = heard
+            self._stream(chunks[done:])
+
+    def _snapshot_points(self, chunks: list[tuple[int, np.ndarray, bool]]) -> list[tuple[int, bool]]:
+        """Where the ear's newest second must be read: (chunk index, True to make it the voice now /
+        False to keep it as the candidate of an utterance still under MIN_VOICED_SECONDS).
+
+        Also publishes a candidate whose utterance an unvoiced chunk has ended, and keeps the
+        running utterance's voiced seconds.
+        """
+        points: list[tuple[int, bool]] = []
+        for index, (rate, samples, voiced) in enumerate(chunks):
+            if not voiced:
+                if points and not points[-1][1]:
+                    points[-1] = (points[-1][0], True)
+                elif not points and self._candidate is not None:
+                    self._voice, self._candidate = self._candidate, None
+                self._utterance_seconds = 0.0
+                continue
+            self._utterance_seconds += samples.size / rate
+            long_enough = self._utterance_seconds >= MIN_VOICED_SECONDS
+            last_of_stretch = index + 1 == len(chunks) or not chunks[index + 1][2]
+            if not long_enough or last_of_stretch:
+                # A later point supersedes: a voice, every earlier one; a candidate, earlier candidates.
+                points = [] if long_enough else [p for p in points if p[1]]
+                points.append((index, long_enough))
+        return points
 
     def _stream(self, chunks: list[tuple[int, np.ndarray, bool]]) -> None:
         """Push ``chunks`` through the ear, one push per run of equal rate (a new rate restarts it)."""

@@ -280,10 +280,10 @@ class Stage2Teacher(Teacher):
                  abstain: float = 0.0, delay: float = 0.0, prompt_voice: str | None = None,
                  variation: float = 0.015) -> None:
         super().__init__(body, vowels, seed, error, abstain, delay)
-        # Default: a man's prompts (a child's for a man-voiced robot). Measured in the robot's
-        # normalised context units, six prompts per vowel at ±1.5 % variation: the man's
-        # prompts spread by at most 1.1-1.6 and the child's by 2.7-3.3, under the novelty
-        # threshold (3.5), while different vowels lie 5.4-6.6 apart; the woman's spread by
+        # Default: a man's prompts (a child's for a man-voiced robot). Measured in the normalised
+        # context units of the raw-frames ear (brains of state version 1, delta 3.5), six prompts
+        # per vowel at ±1.5 % variation: the man's prompts spread by at most 1.1-1.6 and the
+        # child's by 2.7-3.3, under the novelty threshold (3.5), while different vowels lie 5.4-6.6 apart; the woman's spread by
         # up to 14 (her breathy source and 220 Hz harmonics move the cepstral frames), so
         # each of her prompts would be a new context.
         self.prompt_voice = prompt_voice or ("man" if body.voice != "man" else "child")
