@@ -18,13 +18,10 @@ import asyncio
 import json
 import os
 import secrets
-import signal
 import struct
-import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +30,9 @@ from typing import Any
 import numpy as np
 
 from babbler.bench._common import free_port, percentiles_ms
+from babbler.bench.server_process import request_json as _request
+from babbler.bench.server_process import start_server as _start_server
+from babbler.bench.server_process import stop_server as _stop_server
 from babbler.server.metrics import rss_mb
 
 _HEADER = struct.Struct("<4sIII")
@@ -204,52 +204,6 @@ async def _client(url: str, client: _Client, stop_at: float, drain_until: float)
         client.errors_seen.append(f"socket: {type(error).__name__}: {error}")
     finally:
         await ws.close()
-
-
-def _request(url: str, method: str = "GET", body: Any = None, token: str | None = None) -> Any:
-    headers = {"Content-Type": "application/json"}
-    if token:
-        headers["Authorization"] = f"Bearer {token}"
-    data = None if body is None else json.dumps(body).encode()
-    request = urllib.request.Request(url, method=method, headers=headers, data=data)
-    with urllib.request.urlopen(request, timeout=30) as response:
-        return json.loads(response.read())
-
-
-def _start_server(folder: Path, port: int, host_token: str, db: str, name: str = "server",
-                  profile_to: Path | None = None) -> tuple[subprocess.Popen, Path]:
-    log = folder / f"{name}.log"
-    env = {**os.environ, "BABBLER_HOST_TOKEN": host_token, "BABBLER_REQUIRE_TOKENS": "true",
-           "BABBLER_FRONTEND_DIST": str(folder / "no-page"), "PYTHONUNBUFFERED": "1"}
-    if profile_to is not None:
-        env["BABBLER_PROFILE_TO"] = str(profile_to)
-    with log.open("wb") as out:
-        process = subprocess.Popen([sys.executable, "-m", "babbler", "serve", "--host", "127.0.0.1", "--port",
-                                    str(port), "--db", db],
-                                   stdout=out, stderr=subprocess.STDOUT, env=env)
-    base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        if process.poll() is not None:
-            raise RuntimeError(f"the server exited with code {process.returncode}:\n{log.read_text()[-2000:]}")
-        try:
-            _request(f"{base}/api/health")
-            return process, log
-        except OSError:
-            if time.monotonic() > deadline:
-                process.kill()
-                raise RuntimeError("the server did not answer within 60 s") from None
-            time.sleep(0.1)
-
-
-def _stop_server(process: subprocess.Popen) -> None:
-    if process.poll() is None:
-        process.send_signal(signal.SIGTERM)
-        try:
-            process.wait(30)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(10)
 
 
 def _memory(samples: list[tuple[float, float]], memory_warmup: float) -> dict[str, Any]:

@@ -13,7 +13,11 @@ refusals carry the headers too) checks every request and socket before any route
   header is not from a browser, and passes;
 - a state-changing request may not carry a form or plain text (the body types a cross-site
   ``<form>`` or a preflight-free ``fetch`` can send): 415. No route takes them; each route
-  checks for the one type it reads (JSON, or a brain file's ``application/octet-stream``).
+  checks for the one type it reads (JSON, or a brain file's ``application/octet-stream``);
+- any other body of a state-changing request is read here, at most :data:`MAX_JSON_BODY_BYTES`
+  (a larger one, declared or sent, gets 413 before a route parses it): the largest JSON a route
+  takes, a class of 100 names of 100 characters, is some 120 KB even with every character
+  escaped. A brain file's body is bounded by its route (``max_brain_file_bytes``).
 
 :class:`SecurityHeaders` (a plain ASGI middleware) sets, on every response of the app:
 
@@ -51,7 +55,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from babbler.server.hosts import HostPolicy
 
-__all__ = ["PAGE_POLICY", "RequestGuard", "SecurityHeaders", "media_type",
+__all__ = ["MAX_JSON_BODY_BYTES", "PAGE_POLICY", "RequestGuard", "SecurityHeaders", "media_type",
            "redact_access_log"]
 
 PAGE_POLICY = ("default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; "
@@ -101,6 +105,8 @@ UNSAFE_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
 FORM_TYPES = frozenset({"application/x-www-form-urlencoded", "multipart/form-data", "text/plain"})
 SAME_SITE_FETCHES = frozenset({"same-origin", "none"})
 CLOSE_POLICY = 1008
+MAX_JSON_BODY_BYTES = 256 * 1024
+BRAIN_FILE_TYPE = "application/octet-stream"
 
 
 def media_type(content_type: str | None) -> str | None:
@@ -128,6 +134,12 @@ class RequestGuard:
             return
         headers = Headers(scope=scope)
         refusal = self._refusal(scope, headers)
+        if refusal is None and _bounded(scope, headers):
+            replay = await _read_body(receive, headers)
+            if replay is None:
+                refusal = 413, f"a request body may have at most {MAX_JSON_BODY_BYTES} bytes"
+            else:
+                receive = replay
         if refusal is None:
             await self.app(scope, receive, send)
         elif scope["type"] == "websocket":
@@ -149,6 +161,42 @@ class RequestGuard:
         if media_type(headers.get("content-type")) in FORM_TYPES:
             return 415, "this server takes no forms or plain text: send JSON or a brain file"
         return None
+
+
+def _bounded(scope: Scope, headers: Headers) -> bool:
+    """Whether the request's body is read (and bounded) here: a state-changing request's, unless it is a brain file."""
+    return (scope["type"] == "http" and scope.get("method") in UNSAFE_METHODS
+            and media_type(headers.get("content-type")) != BRAIN_FILE_TYPE)
+
+
+async def _read_body(receive: Receive, headers: Headers) -> Receive | None:
+    """A ``receive`` that replays the whole body, read now; None when it is over :data:`MAX_JSON_BODY_BYTES`
+    (a declared ``Content-Length`` over it is refused unread)."""
+    declared = headers.get("content-length", "")
+    if declared.strip().isdigit() and int(declared) > MAX_JSON_BODY_BYTES:
+        return None
+    chunks: list[bytes] = []
+    size, more = 0, True
+    while more:
+        message = await receive()
+        if message["type"] != "http.request":  # the client left: the app sees that
+            return _replaying(message, receive)
+        chunk = message.get("body", b"")
+        size += len(chunk)
+        if size > MAX_JSON_BODY_BYTES:
+            return None
+        chunks.append(chunk)
+        more = message.get("more_body", False)
+    return _replaying({"type": "http.request", "body": b"".join(chunks), "more_body": False}, receive)
+
+
+def _replaying(first: Message, receive: Receive) -> Receive:
+    """A ``receive`` that answers ``first`` once, then what ``receive`` answers."""
+    pending = [first]
+
+    async def replay() -> Message:
+        return pending.pop() if pending else await receive()
+    return replay
 
 
 async def _answer(send: Send, status: int, reason: str) -> None:

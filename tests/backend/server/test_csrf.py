@@ -11,6 +11,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from babbler.server.app import create_app
+from babbler.server.security import MAX_JSON_BODY_BYTES
 from babbler.server.settings import Settings
 
 OWN = "http://127.0.0.1:8000"
@@ -103,3 +104,15 @@ def test_the_page_itself_may_change_things(home: TestClient, created: dict) -> N
 def test_reading_is_not_refused_cross_site(home: TestClient, created: dict) -> None:
     """A cross-site GET is answered (the browser keeps the answer from the foreign page: no CORS)."""
     assert home.get("/api/health", headers=CROSS_SITE).status_code == 200
+
+
+def test_a_body_larger_than_any_route_reads_is_refused_unparsed(home: TestClient) -> None:
+    pad = b"x" * MAX_JSON_BODY_BYTES
+    declared = home.post("/api/robots", content=b'{"name": "Big", "pad": "' + pad + b'"}',
+                         headers={"content-type": "application/json"})
+    assert declared.status_code == 413 and str(MAX_JSON_BODY_BYTES) in declared.json()["detail"]
+    streamed = home.post("/api/robots", content=iter([b'{"name": "Big", "pad": "', pad, b'"}']),
+                         headers={"content-type": "application/json"})
+    assert streamed.status_code == 413
+    assert home.post("/api/robots", json={"name": "Small"}).status_code == 201
+    assert home.get("/api/robots").json()["count"] == 1
