@@ -30,6 +30,9 @@ def register(benchmarks: argparse._SubParsersAction) -> None:
 def _arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--db", default=None, help="database URL (default: a new SQLite file in a temporary dir)")
     parser.add_argument("--calls", type=int, default=2000, help="ticks (and as many rewards) measured")
+    parser.add_argument("--growth", action="store_true", help="instead: bytes per robot-hour of a robot taught at "
+                        "1 s ticks (babbler.bench.store_growth)")
+    parser.add_argument("--minutes", type=float, default=30.0, help="--growth: simulated minutes (default 30)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -77,7 +80,12 @@ def measure(url: str, calls: int) -> dict[str, float]:
 def run(args: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory() as scratch:
         url = args.db or f"sqlite:///{Path(scratch) / 'bench.sqlite3'}"
-        figures = {"db": url.split("@")[-1], "calls": args.calls, **measure(url, args.calls)}
+        if getattr(args, "growth", False):
+            from babbler.bench.store_growth import measure_growth
+
+            figures = measure_growth(url, args.minutes)
+        else:
+            figures = {"db": url.split("@")[-1], "calls": args.calls, **measure(url, args.calls)}
     print(json.dumps(figures) if args.json else "\n".join(f"{k}: {v}" for k, v in figures.items()))
     return 0
 

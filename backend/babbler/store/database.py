@@ -77,10 +77,13 @@ CHECKPOINTS_KEPT = 3
 _TICK_AT_ONCE = (
     "WITH n AS (UPDATE robots SET last_seq = last_seq + 1 WHERE id = ? AND EXISTS (SELECT 1 FROM sessions"
     " WHERE id = ? AND robot_id = ? AND ended_at IS NULL) RETURNING last_seq)"
-    " INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, context, action, hl, teacher,"
-    " target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, (SELECT last_seq FROM n))"
-    " RETURNING id"
+    ", u AS (INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, action, hl, teacher,"
+    " target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, (SELECT last_seq FROM n))"
+    " RETURNING id, robot_id, seq)"
+    " INSERT INTO tick_contexts (utterance_id, robot_id, seq, context) SELECT id, robot_id, seq, ? FROM u"
+    " RETURNING utterance_id AS id"
 )
+_TICK_ROWS = "SELECT u.*, c.context FROM utterances u LEFT JOIN tick_contexts c ON c.utterance_id = u.id"
 _REWARD_AT_ONCE = {
     named: "WITH n AS (UPDATE robots SET last_seq = last_seq + 1 WHERE id = (SELECT robot_id FROM utterances"
     f" WHERE id = ?){' AND id = ?' if named else ''} RETURNING id, last_seq)"
@@ -255,7 +258,6 @@ class SqlStore:
             int(record.tick),
             None if record.context_id is None else int(record.context_id),
             int(bool(record.is_new_context)),
-            encode_context(record.context),
             encode_action(record.action),
             None if record.hl is None else encode_json(record.hl, "hl"),
             record.teacher,
@@ -264,7 +266,8 @@ class SqlStore:
             float(record.created_at),
         )
         if self._backend.one_statement_writes:
-            fast = self._write_at_once(_TICK_AT_ONCE, (record.robot_id, record.session_id, record.robot_id, *values))
+            fast = self._write_at_once(_TICK_AT_ONCE, (record.robot_id, record.session_id, record.robot_id, *values,
+                                                       encode_context(record.context)))
             if fast is not None:
                 return fast
         with self._transaction() as db:
@@ -281,11 +284,14 @@ class SqlStore:
             if taken is not None:
                 raise ValueError(f"robot {record.robot_id} already has tick {record.tick} logged")
             seq = _next_seq(db, record.robot_id)
-            return db.new_id(
-                "INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, context, action,"
-                " hl, teacher, target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+            utterance_id = db.new_id(
+                "INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, action,"
+                " hl, teacher, target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (*values, seq),
             )
+            db.run("INSERT INTO tick_contexts (utterance_id, robot_id, seq, context) VALUES (?, ?, ?, ?)",
+                   (utterance_id, record.robot_id, seq, encode_context(record.context)))
+            return utterance_id
 
     def ticks_after(self, robot_id: int, tick: int) -> Iterator[TickRow]:
         """The robot's logged ticks with index greater than ``tick``, in tick order.
@@ -305,7 +311,7 @@ class SqlStore:
     def _ticks_after(self, robot_id: int, tick: int) -> Iterator[TickRow]:
         while True:
             rows = self._read(
-                "SELECT * FROM utterances WHERE robot_id = ? AND tick > ? ORDER BY tick LIMIT ?",
+                _TICK_ROWS + " WHERE u.robot_id = ? AND u.tick > ? ORDER BY u.tick LIMIT ?",
                 (robot_id, tick, _PAGE),
             )
             if not rows:
@@ -335,7 +341,7 @@ class SqlStore:
             top = min(seq + _PAGE, last)
             window = (robot_id, seq, top)
             events: list[LogEvent] = []
-            for row in self._read("SELECT * FROM utterances WHERE robot_id = ? AND seq > ? AND seq <= ?", window):
+            for row in self._read(_TICK_ROWS + " WHERE u.robot_id = ? AND u.seq > ? AND u.seq <= ?", window):
                 events.append(_tick(row, ()))
             for row in self._read("SELECT * FROM rewards WHERE robot_id = ? AND seq > ? AND seq <= ?", window):
                 events.append(_reward(row))
@@ -699,6 +705,8 @@ def _insert_robot(
 
 
 def _insert_checkpoint(db: _Db, robot_id: int, tick: int, seq: int, blob: bytes) -> int:
+    """Insert a checkpoint, delete those past :data:`CHECKPOINTS_KEPT` and the contexts no kept one replays."""
+    oldest_before = _oldest_checkpoint_seq(db, robot_id)
     checkpoint_id = db.new_id(
         "INSERT INTO checkpoints (robot_id, tick, seq, created_at, brain) VALUES (?, ?, ?, ?, ?)",
         (robot_id, tick, seq, time.time(), blob),
@@ -708,7 +716,15 @@ def _insert_checkpoint(db: _Db, robot_id: int, tick: int, seq: int, blob: bytes)
         " (SELECT id FROM checkpoints WHERE robot_id = ? ORDER BY id DESC LIMIT ?)",
         (robot_id, robot_id, CHECKPOINTS_KEPT),
     )
+    oldest = _oldest_checkpoint_seq(db, robot_id)
+    if oldest is not None and (oldest_before is None or oldest > oldest_before):
+        db.run("DELETE FROM tick_contexts WHERE robot_id = ? AND seq <= ?", (robot_id, oldest))
     return checkpoint_id
+
+
+def _oldest_checkpoint_seq(db: _Db, robot_id: int) -> int | None:
+    row = db.row("SELECT MIN(seq) AS seq FROM checkpoints WHERE robot_id = ?", (robot_id,))
+    return None if row is None or row["seq"] is None else int(row["seq"])
 
 
 def _require_robot(db: _Db, robot_id: int) -> RowMapping:

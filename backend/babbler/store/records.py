@@ -155,8 +155,8 @@ class RewardUndo:
 class TickRow(TickRecord):
     """One logged tick read back: a :class:`TickRecord` with its id, ``seq`` and rewards.
 
-    ``context`` is (725,) float32 and ``action`` (10,) float64 or None, decoded from the
-    stored bytes. ``rewards`` are the reward events naming this utterance, in arrival order
+    ``context`` is (725,) float32 — (0,) once no kept checkpoint replays the tick — and ``action``
+    (10,) float64 or None, decoded from the stored bytes. ``rewards`` are the reward events naming this utterance, in arrival order
     (:meth:`~babbler.store.Store.ticks_after`); in the event stream of
     :meth:`~babbler.store.Store.events_after` it is empty, rewards being events of their own.
     """
@@ -305,9 +305,10 @@ def encode_context(context: np.ndarray) -> bytes:
     return context.astype(_CONTEXT_DTYPE, copy=False).tobytes()
 
 
-def decode_context(blob: bytes) -> np.ndarray:
-    """(725,) float32 from the stored bytes (a fresh, writable array)."""
-    return np.frombuffer(blob, dtype=_CONTEXT_DTYPE).astype(np.float32)
+def decode_context(blob: bytes | None) -> np.ndarray:
+    """(725,) float32 from the stored bytes (a fresh, writable array); (0,) for a tick whose context was
+    dropped (None: behind every kept checkpoint, see :mod:`babbler.store.schema`)."""
+    return np.zeros(0, np.float32) if blob is None else np.frombuffer(blob, dtype=_CONTEXT_DTYPE).astype(np.float32)
 
 
 def encode_action(action: np.ndarray | None) -> bytes | None:

@@ -22,6 +22,12 @@ Every learner-visible event of a robot (a tick, a reward, the undoing of a rewar
 the next value of the robot's ``last_seq`` counter, stored in the event's ``seq`` column.
 A checkpoint stores the counter's value when it was taken, so the events to replay after
 it are exactly those with a larger ``seq``, in ``seq`` order.
+
+From version 2, a tick's context (the 725 float32 of its ear and mouth, 2.9 KB, read only to
+replay the tick) is a row of ``tick_contexts``, deleted once the tick is at or before every
+kept checkpoint: no resume reads it again (the checkpoint holds what the brain learned from
+it). Everything else of the tick stays (its action, HL values, target, distance, rewards).
+A table of its own, so that deleting contexts frees whole pages that new ticks reuse.
 """
 
 from __future__ import annotations
@@ -159,7 +165,28 @@ def _create_v1(op: Operations) -> None:
     V1.create_all(op.get_bind())
 
 
-MIGRATIONS: tuple[Migration, ...] = (Migration(version=1, statements=(_create_v1,)),)
+def _contexts_apart(op: Operations) -> None:
+    """Version 2: ticks' contexts move to ``tick_contexts``; those no kept checkpoint replays are dropped."""
+    op.create_table(
+        "tick_contexts",
+        Column("utterance_id", BigInteger, ForeignKey("utterances.id", ondelete="CASCADE"), primary_key=True,
+               autoincrement=False),
+        Column("robot_id", BigInteger, ForeignKey("robots.id", ondelete="CASCADE"), nullable=False),
+        Column("seq", BigInteger, nullable=False),  # the tick's seq, to drop a robot's old ones by range
+        Column("context", LargeBinary, nullable=False),  # 725 little-endian float32
+    )
+    op.create_index("tick_contexts_by_seq", "tick_contexts", ["robot_id", "seq"])
+    op.execute(
+        "INSERT INTO tick_contexts (utterance_id, robot_id, seq, context) SELECT u.id, u.robot_id, u.seq, u.context"
+        " FROM utterances u WHERE u.seq > COALESCE((SELECT MIN(c.seq) FROM checkpoints c"
+        " WHERE c.robot_id = u.robot_id), -1)"
+    )
+    # Both dialects drop a plain column in place (SQLite >= 3.35): no table copy, no cascade.
+    op.execute("ALTER TABLE utterances DROP COLUMN context")
+
+
+MIGRATIONS: tuple[Migration, ...] = (Migration(version=1, statements=(_create_v1,)),
+                                     Migration(version=2, statements=(_contexts_apart,)))
 LATEST_VERSION = MIGRATIONS[-1].version
 
 _VERSIONS = Table(

@@ -200,3 +200,18 @@ def test_switching_to_turn_taking_keeps_waiting_for_the_pending_reward(client: T
         page.send(type="reward", utterance_id=pending, label="good")
         assert page.wait_type("ack", utterance_id=pending)["status"] == "applied"
         assert page.wait_utterance() == pending + 1
+
+
+def test_the_same_teacher_again_is_the_same_session(client: TestClient, robot: int, connect) -> None:
+    with connect(robot) as page:
+        page.hello()
+        for _ in range(5):  # a page that repeats its teacher message (or a person clicking the same one)
+            page.send(type="teacher", mode="human")
+            page.wait_type("status", teacher="human")
+        for _ in range(3):
+            page.send(type="teacher", mode="stage2", vowels=["a", "i"])
+            page.wait_type("status", teacher="stage2")
+        page.send(type="teacher", mode="stage2", vowels=["a"])  # other options: another session
+        page.wait_type("status", teacher="stage2")
+    sessions = client.get(f"/api/robots/{robot}/sessions").json()
+    assert [s["teacher"] for s in sessions] == ["human", "stage2", "stage2"]

@@ -74,8 +74,11 @@ def test_kill_9_loses_at_most_the_tick_in_flight(tmp_path):
             assert store.integrity_check() == "ok"
             (robot,) = store.list_robots()
             logged = {row.tick: row for row in store.ticks_after(robot.id, -1)}
+            checkpoint = store.latest_checkpoint(robot.id)
             for tick, utterance in reported_ticks.items():
                 assert logged[tick].id == utterance
+                if checkpoint is not None and logged[tick].seq <= checkpoint.seq and logged[tick].context.size == 0:
+                    continue  # behind the kept checkpoints: its context is dropped (nothing replays it)
                 np.testing.assert_array_equal(
                     logged[tick].context, np.random.default_rng(tick).standard_normal(725).astype(np.float32)
                 )

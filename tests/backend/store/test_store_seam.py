@@ -19,7 +19,9 @@ def test_a_file_written_before_the_seam_opens_with_its_rows(tmp_path):
         assert (robot.name, robot.voice, robot.config) == ("Ada", "child", {"seed": 3})
         events = list(store.events_after(robot.id, 0))
         assert [type(e).__name__ for e in events] == ["TickRow", "RewardRow"]
-        assert events[0].context.shape == (725,) and events[0].action.shape == (10,)
+        covered = store.latest_checkpoint(robot.id)  # its tick is behind it: the context was dropped
+        assert events[0].context.shape == ((0,) if covered and events[0].seq <= covered.seq else (725,))
+        assert events[0].action.shape == (10,)
         assert store.reward_tally(robot.id) == RewardTally(good=1)
         assert store.latest_checkpoint(robot.id).brain_tree == {"w": [1, 2, 3]}
         new = store.create_robot("Bob", "default", "man", {})  # and it takes new rows
@@ -84,11 +86,11 @@ def test_postgresql_migrates_once_and_refuses_a_newer_database(postgres):
 
 def test_postgresql_a_failing_migration_changes_nothing(postgres):
     url = postgres.new_database()
-    open_store(url).close()
+    open_store(url, migrations=MIGRATIONS[:1]).close()
     broken = Migration(2, ("CREATE TABLE fine (x INTEGER)", "THIS IS NOT SQL"))
     with pytest.raises(StoreError, match="migration to version 2 failed"):
-        open_store(url, migrations=(*MIGRATIONS, broken))
-    with open_store(url) as store:
+        open_store(url, migrations=(*MIGRATIONS[:1], broken))
+    with open_store(url, migrations=MIGRATIONS[:1]) as store:
         assert store.schema_version == 1
     import psycopg
 

@@ -520,7 +520,8 @@ class LiveSession:
             self.broadcast(self.status(f"already {'paused' if self.paused else 'running'}").model_dump_json())
 
     async def set_teacher(self, message: TeacherMessage) -> None:
-        """Switch teacher (a new store session); raises ValueError for options the teacher refuses."""
+        """Switch teacher (a new store session, unless it is the running teacher with the same options);
+        raises ValueError for options the teacher refuses."""
         options = {"vowels": list(message.vowels), "error": message.error_rate, "abstain": message.abstain_rate}
         async with self.lock:
             await asyncio.to_thread(self._switch_teacher, message.mode, options)
@@ -529,6 +530,9 @@ class LiveSession:
         self.broadcast(self.status(f"teacher: {message.mode}").model_dump_json())
 
     def _switch_teacher(self, mode: str, options: dict[str, Any]) -> None:
+        if self.session_id is not None and mode == self.teacher_mode and (
+                mode == HumanTeacher.name or options == self.teacher_options):
+            return  # the same teacher again (a page's repeated message) is the same teaching session
         teacher = self._teacher(mode, options)  # built first: options it refuses change nothing
         if self.session_id is not None:
             self.store.end_session(self.session_id)
