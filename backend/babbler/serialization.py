@@ -40,13 +40,15 @@ from typing import Any
 
 import numpy as np
 
+from babbler.errors import InvalidInput, UnsafeFile, WrongType
+
 FORMAT = "babbler"
 _ARRAY_KEY = "__ndarray__"
 _MEMBER_RE = re.compile(r"^arrays/a\d{1,9}\.npy$")
 _ALLOWED_DTYPES = frozenset("bool int8 int16 int32 int64 uint8 uint16 uint32 uint64 float32 float64".split())
 
 
-class UnsafeFileError(ValueError):
+class UnsafeFileError(UnsafeFile):
     """A file that is not a valid, safe Babbler file (corrupt, hostile, wrong kind or version)."""
 
 
@@ -93,7 +95,7 @@ def pack(tree: Any) -> tuple[Any, dict[str, np.ndarray]]:
     def walk(value: Any) -> Any:
         if isinstance(value, np.ndarray):
             if value.dtype.name not in _ALLOWED_DTYPES:
-                raise TypeError(f"cannot store an array of dtype {value.dtype}")
+                raise WrongType(f"cannot store an array of dtype {value.dtype}")
             name = f"a{len(arrays)}"
             arrays[name] = np.ascontiguousarray(value)
             return {_ARRAY_KEY: name}
@@ -101,9 +103,9 @@ def pack(tree: Any) -> tuple[Any, dict[str, np.ndarray]]:
             out = {}
             for key, item in value.items():
                 if not isinstance(key, str):
-                    raise TypeError(f"dict keys must be str, got {type(key).__name__}")
+                    raise WrongType(f"dict keys must be str, got {type(key).__name__}")
                 if key == _ARRAY_KEY:
-                    raise TypeError(f"the key {_ARRAY_KEY!r} is reserved")
+                    raise WrongType(f"the key {_ARRAY_KEY!r} is reserved")
                 out[key] = walk(item)
             return out
         if isinstance(value, (list, tuple)):
@@ -114,11 +116,11 @@ def pack(tree: Any) -> tuple[Any, dict[str, np.ndarray]]:
             return int(value)
         if isinstance(value, (float, np.floating)):
             if not math.isfinite(float(value)):
-                raise ValueError("non-finite floats must be stored inside arrays")
+                raise InvalidInput("non-finite floats must be stored inside arrays")
             return float(value)
         if value is None or isinstance(value, str):
             return value
-        raise TypeError(f"cannot store a value of type {type(value).__name__}")
+        raise WrongType(f"cannot store a value of type {type(value).__name__}")
 
     return walk(tree), arrays
 
@@ -345,7 +347,7 @@ def _npy_header(handle: Any, where: str) -> tuple[tuple[int, ...], bool, np.dtyp
         major, _ = np.lib.format.read_magic(handle)
         read = np.lib.format.read_array_header_1_0 if major == 1 else np.lib.format.read_array_header_2_0
         if major not in (1, 2):
-            raise ValueError(f"unsupported .npy version {major}")
+            raise InvalidInput(f"unsupported .npy version {major}")
         shape, fortran, dtype = read(handle)
     except (ValueError, OSError, EOFError, TypeError, SyntaxError) as error:
         raise UnsafeFileError(f"{where} is not a valid array: {error}") from None

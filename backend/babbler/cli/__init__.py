@@ -17,10 +17,11 @@ import sys
 from collections.abc import Sequence
 
 from babbler import __version__
+from babbler.errors import BabblerError, InvalidInput
 
 
-class UsageError(Exception):
-    """A user mistake on the command line: printed as one clear line, exit code 2."""
+class UsageError(InvalidInput):
+    """A user mistake on the command line (a :class:`~babbler.errors.BabblerError`: one clear line, exit code 2)."""
 
 
 def _register_all(package_name: str, subparsers: argparse._SubParsersAction) -> None:
@@ -57,7 +58,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except UsageError as error:
+    except BabblerError as error:  # a refusal in plain words: the message, never a traceback
         print(f"babbler {args.command}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -35,6 +35,8 @@ from typing import Any
 
 import numpy as np
 
+from babbler.errors import Internal
+
 Label = str | None
 LABELS: tuple[str, ...] = ("good", "none", "bad")
 Repair = Callable[[np.ndarray], np.ndarray]
@@ -51,7 +53,7 @@ def constructor_options(cls: type) -> dict[str, inspect.Parameter]:
                                                                    parameter.POSITIONAL_OR_KEYWORD)}
 
 
-class ProtocolError(RuntimeError):
+class ProtocolError(Internal, RuntimeError):
     """``propose``/``feedback`` called out of order, or an unknown label."""
 
 

@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 
 from babbler import learners
+from babbler.errors import Internal
 from babbler.learners.abilities import ABILITIES, CrossContextQueue
 from babbler.learners.base import LABELS, Label, Learner, ProtocolError, constructor_options
 from babbler.serialization import dumps, loads
@@ -47,7 +48,7 @@ CHECKS = ("call_order", "determinism", "round_trip", "repair", "bad_options", "o
 _STEPS = 24  # rounds per scripted episode (enough for every label and for the seeds to diverge)
 
 
-class LearnerCheckError(AssertionError):
+class LearnerCheckError(Internal, AssertionError):
     """A learner broke the contract; the message names the check."""
 
 

@@ -48,6 +48,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from babbler.errors import InvalidInput
+
 __all__ = [
     "CONTROLS",
     "CONTROL_NAMES",
@@ -141,7 +143,7 @@ class HLParams:
     def __post_init__(self) -> None:
         problems = _problems(self.as_tuple())
         if problems:
-            raise ValueError("; ".join(problems))
+            raise InvalidInput("; ".join(problems))
 
     @classmethod
     def default(cls) -> HLParams:
@@ -156,7 +158,7 @@ class HLParams:
         """
         unknown = sorted(set(values) - set(CONTROL_NAMES))
         if unknown:
-            raise ValueError(f"unknown HL control(s) {', '.join(unknown)}; controls are {', '.join(CONTROL_NAMES)}")
+            raise InvalidInput(f"unknown HL control(s) {', '.join(unknown)}; controls are {', '.join(CONTROL_NAMES)}")
         start = base if base is not None else cls.default()
         return dataclasses.replace(start, **{name: float(value) for name, value in values.items()})
 
@@ -199,10 +201,10 @@ def _problems(values: tuple[float, ...]) -> list[str]:
 def _as_unit_vector(u: np.ndarray | list[float] | tuple[float, ...], caller: str) -> np.ndarray:
     array = np.asarray(u, dtype=np.float64)
     if array.shape != (N_CONTROLS,):
-        raise ValueError(f"{caller}: expected a unit vector of shape ({N_CONTROLS},), got shape {array.shape}")
+        raise InvalidInput(f"{caller}: expected a unit vector of shape ({N_CONTROLS},), got shape {array.shape}")
     if not np.isfinite(array).all():
         bad = [CONTROL_NAMES[i] for i in np.flatnonzero(~np.isfinite(array))]
-        raise ValueError(f"{caller}: non-finite value(s) for {', '.join(bad)}")
+        raise InvalidInput(f"{caller}: non-finite value(s) for {', '.join(bad)}")
     return array
 
 
@@ -220,7 +222,7 @@ def from_unit(u: np.ndarray | list[float] | tuple[float, ...]) -> HLParams:
     array = _as_unit_vector(u, "from_unit")
     outside = [CONTROL_NAMES[i] for i in np.flatnonzero((array < 0.0) | (array > 1.0))]
     if outside:
-        raise ValueError(f"from_unit: {', '.join(outside)} outside [0, 1]; call repair() first")
+        raise InvalidInput(f"from_unit: {', '.join(outside)} outside [0, 1]; call repair() first")
     return HLParams(*(_LOW + array * _SPAN).tolist())
 
 

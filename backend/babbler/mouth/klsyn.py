@@ -47,6 +47,8 @@ import numbers
 import numpy as np
 from scipy import signal
 
+from babbler import validation
+from babbler.errors import InvalidInput
 from babbler.mouth.hl_to_kl import KLParams
 
 __all__ = [
@@ -82,11 +84,7 @@ _VOICING_RMS_AT_HALF_OQ = math.sqrt(0.5 * 2.0 / 15.0)
 
 def validate_sample_rate(sample_rate: object) -> int:
     """``sample_rate`` as an int in [8000, 192000] Hz; ``ValueError`` naming the problem otherwise."""
-    if isinstance(sample_rate, bool) or not isinstance(sample_rate, numbers.Integral):
-        raise ValueError(f"sample_rate must be an integer number of Hz, got {sample_rate!r}")
-    if not MIN_SAMPLE_RATE <= sample_rate <= MAX_SAMPLE_RATE:
-        raise ValueError(f"sample_rate={sample_rate} Hz is outside [{MIN_SAMPLE_RATE}, {MAX_SAMPLE_RATE}] Hz")
-    return int(sample_rate)
+    return validation.sample_rate(sample_rate, MIN_SAMPLE_RATE, MAX_SAMPLE_RATE)
 
 
 def _db_to_gain(level_db: float) -> float:
@@ -276,7 +274,7 @@ def synthesize(
     """
     rate = validate_sample_rate(sample_rate)
     if not (isinstance(duration, numbers.Real) and 0.0 < duration <= MAX_DURATION):
-        raise ValueError(f"duration={duration!r} s is outside (0, {MAX_DURATION:g}] s")
+        raise InvalidInput(f"duration={duration!r} s is outside (0, {MAX_DURATION:g}] s")
     n_out = max(1, round(duration * rate))
     if kl.is_silent:
         return np.zeros(n_out, dtype=np.float32)

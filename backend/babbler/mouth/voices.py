@@ -21,6 +21,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+from babbler import validation
 from babbler.mouth._data import vowel_document
 from babbler.mouth.hl_space import CONTROL_NAMES, HLParams
 
@@ -54,8 +55,7 @@ _PHYSIOLOGY = {
 @functools.cache
 def get_voice(name: str) -> Voice:
     """The :class:`Voice` called ``name`` (one of :data:`VOICE_NAMES`); ``ValueError`` otherwise."""
-    if name not in _PHYSIOLOGY:
-        raise ValueError(f"unknown voice {name!r}; voices are {', '.join(VOICE_NAMES)}")
+    validation.one_of(name, "voice", VOICE_NAMES)
     stored = vowel_document()["voices"][name]["defaults"]
     defaults = HLParams(*(float(stored[control]) for control in CONTROL_NAMES))
     return Voice(name=name, defaults=defaults, **_PHYSIOLOGY[name])

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
+from babbler import validation
 from babbler.mouth._data import vowel_document
 from babbler.mouth.hl_space import HLParams
 from babbler.mouth.voices import VOICE_NAMES, get_voice
@@ -58,14 +59,10 @@ CORE_VOWELS: tuple[str, ...] = tuple(key for key, vowel in _vowels().items() if 
 
 def get_vowel(key: str) -> Vowel:
     """The :class:`Vowel` with this key (see :data:`VOWEL_KEYS`); ``ValueError`` otherwise."""
-    try:
-        return _vowels()[key]
-    except KeyError:
-        raise ValueError(f"unknown vowel {key!r}; vowels are {', '.join(VOWEL_KEYS)}") from None
+    return _vowels()[validation.one_of(key, "vowel", VOWEL_KEYS)]
 
 
 def vowel_target(key: str, voice: str = "man") -> HLParams:
     """The HL setting of vowel ``key`` spoken by ``voice``: voice defaults with the vowel's f0-f4."""
-    if voice not in VOICE_NAMES:
-        raise ValueError(f"unknown voice {voice!r}; voices are {', '.join(VOICE_NAMES)}")
+    validation.one_of(voice, "voice", VOICE_NAMES)
     return get_voice(voice).defaults.replace(**get_vowel(key).targets[voice])

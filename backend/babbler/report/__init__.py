@@ -25,6 +25,7 @@ import numpy as np
 import plotly.io as pio
 
 from babbler.body import Body
+from babbler.errors import NotFound
 from babbler.mouth import VOICE_NAMES, VOWEL_KEYS, get_vowel
 from babbler.paths import SHARED_DIR
 from babbler.report import figures
@@ -53,7 +54,7 @@ PB_TOKENS_JSON = SHARED_DIR / "pb_tokens.json"
 PLOTLY_CONFIG = {"displaylogo": False, "responsive": True, "toImageButtonOptions": {"format": "png", "scale": 2}}
 
 
-class NothingToReport(ValueError):
+class NothingToReport(NotFound, ValueError):
     """The robot exists but there is nothing to plot yet (no utterance), or it cannot be plotted."""
 
 

@@ -23,6 +23,7 @@ from typing import Any, Literal
 import numpy as np
 
 from babbler.acoustics import measure_formants
+from babbler.errors import InvalidInput
 from babbler.body import Body
 from babbler.mouth import VOWEL_KEYS, from_unit, render, repair
 from babbler.store.records import ACTION_DIM, REWARD_VALUE
@@ -254,7 +255,7 @@ def pb_tokens_from_document(document: Mapping[str, Any]) -> PBTokens:
     columns = list(document["columns"])
     missing = {"type", "vowel", "ipa", "f1", "f2"} - set(columns)
     if missing:
-        raise ValueError(f"pb_tokens: missing column(s) {', '.join(sorted(missing))}")
+        raise InvalidInput(f"pb_tokens: missing column(s) {', '.join(sorted(missing))}")
     tokens = document["tokens"]
     types = document.get("types", {})
 

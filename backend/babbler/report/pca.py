@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from babbler.errors import InvalidInput
+
 __all__ = ["PCA", "fit_pca"]
 
 
@@ -50,10 +52,10 @@ def fit_pca(points: np.ndarray, *, n_components: int = 2) -> PCA:
     """
     x = np.asarray(points, dtype=np.float64)
     if x.ndim != 2 or x.shape[0] == 0 or not np.all(np.isfinite(x)):
-        raise ValueError(f"points must be a finite (n, d) array with n >= 1, got shape {x.shape}")
+        raise InvalidInput(f"points must be a finite (n, d) array with n >= 1, got shape {x.shape}")
     n, d = x.shape
     if not 1 <= n_components <= d:
-        raise ValueError(f"n_components must be between 1 and {d}, got {n_components}")
+        raise InvalidInput(f"n_components must be between 1 and {d}, got {n_components}")
     mean = x.mean(axis=0)
     # full_matrices: vt is (d, d) even when n < d, so there are always k orthonormal directions.
     _, singular, vt = np.linalg.svd(x - mean, full_matrices=True)

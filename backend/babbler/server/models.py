@@ -6,7 +6,8 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from babbler import learners
+from babbler import learners, validation
+from babbler.errors import InvalidInput
 from babbler.brain.babbling import robot_learner
 from babbler.store.brain_file import check_name
 from babbler.mouth.voices import VOICE_NAMES
@@ -34,7 +35,7 @@ class RobotCreate(BaseModel):
             return None
         value = value.strip(" ")  # only spaces: any other blank is refused below, not silently dropped
         if not value:
-            raise ValueError("the name must be printable text")
+            raise InvalidInput("the name must be printable text")
         check_name(value, "the name")
         return value
 
@@ -42,7 +43,7 @@ class RobotCreate(BaseModel):
     @classmethod
     def _learner(cls, value: str) -> str:
         if not learners.is_known(value):
-            raise ValueError(f"unknown learner {value!r}; choose one of {', '.join(learners.names())}")
+            raise InvalidInput(f"unknown learner {value!r}; choose one of {', '.join(learners.names())}")
         return robot_learner(value)
 
 
@@ -151,7 +152,7 @@ class ClassCreate(BaseModel):
     @model_validator(mode="after")
     def _some(self) -> "ClassCreate":
         if not self.names and self.count == 0:
-            raise ValueError("a class needs names or a count of robots")
+            raise InvalidInput("a class needs names or a count of robots")
         return self
 
 

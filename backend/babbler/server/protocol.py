@@ -24,6 +24,8 @@ from typing import Annotated, Literal, get_args
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 
+from babbler.errors import InvalidInput
+
 PROTOCOL_VERSION = 1
 AUDIO_MAGIC = b"BBA1"
 AUDIO_HEADER = struct.Struct("<4sIII")
@@ -229,7 +231,7 @@ ServerMessage = Annotated[
 
 
 # ------------------------------------------------------------------ binary audio frames
-class AudioFrameError(ValueError):
+class AudioFrameError(InvalidInput):
     """A binary frame that is not valid audio (bad magic, kind, rate, length or samples)."""
 
 

@@ -33,6 +33,7 @@ from sqlalchemy.engine import make_url
 from sqlalchemy.exc import DBAPIError
 from sqlalchemy.pool import StaticPool
 
+from babbler.errors import InvalidInput
 from babbler.store.errors import StoreError
 from babbler.store.wal_sync import WalSync
 
@@ -246,7 +247,7 @@ def backend_for(url: str | Path, durability: str) -> Backend:
         ValueError: an unknown durability mode or URL scheme.
     """
     if durability not in DURABILITY_MODES:
-        raise ValueError(f"durability must be one of {DURABILITY_MODES}, got {durability!r}")
+        raise InvalidInput(f"durability must be one of {DURABILITY_MODES}, got {durability!r}")
     if isinstance(url, Path) or "://" not in url:
         return SqliteBackend(url, durability)
     scheme = url.split("://", 1)[0]
@@ -254,4 +255,4 @@ def backend_for(url: str | Path, durability: str) -> Backend:
         return SqliteBackend(url.removeprefix("sqlite:///"), durability)
     if scheme in ("postgresql", "postgresql+psycopg", "postgres"):
         return PostgresBackend(url.replace("postgres://", "postgresql://", 1), durability)
-    raise ValueError(f"unknown database URL scheme {scheme!r}: use sqlite:///path or postgresql://…")
+    raise InvalidInput(f"unknown database URL scheme {scheme!r}: use sqlite:///path or postgresql://…")

@@ -19,9 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from babbler import serialization
+from babbler import serialization, validation
+from babbler.errors import InvalidInput, WrongType
 from babbler.store.errors import BrainFileError
-from babbler.store.records import Robot, check_count, check_shown_text, check_text, encode_json
+from babbler.store.records import Robot, check_count, encode_json
 
 BRAIN_FILE_KIND = "brain"
 BRAIN_FILE_VERSION = 1
@@ -48,7 +49,7 @@ class BrainFile:
 def encode_brain(brain_tree: dict[str, Any]) -> bytes:
     """A brain state tree as the bytes of a safe file (raises TypeError/ValueError for non-plain values)."""
     if not isinstance(brain_tree, dict):
-        raise TypeError(f"a brain tree must be a dict, got {type(brain_tree).__name__}")
+        raise WrongType(f"a brain tree must be a dict, got {type(brain_tree).__name__}")
     return serialization.dumps(brain_tree, kind=BRAIN_FILE_KIND, version=BRAIN_FILE_VERSION)
 
 
@@ -110,13 +111,13 @@ def _check_tree(tree: Any) -> BrainFile:
     for key in ("name", "learner", "voice"):
         check_name(robot[key], f"robot.{key}")
     if not isinstance(robot["config"], dict):
-        raise TypeError(f"robot.config must be a mapping, got {type(robot['config']).__name__}")
+        raise WrongType(f"robot.config must be a mapping, got {type(robot['config']).__name__}")
     encode_json(robot["config"], "robot.config")
     check_count(robot["ticks"], "robot.ticks")
     check_count(robot["contexts"], "robot.contexts")
     check_count(tree["tick"], "tick")
     if not isinstance(tree["brain"], dict):
-        raise TypeError(f"brain must be a mapping, got {type(tree['brain']).__name__}")
+        raise WrongType(f"brain must be a mapping, got {type(tree['brain']).__name__}")
     return BrainFile(
         name=robot["name"],
         learner=robot["learner"],
@@ -131,19 +132,16 @@ def _check_tree(tree: Any) -> BrainFile:
 
 def check_name(value: Any, name: str) -> None:
     """A non-empty string of at most :data:`MAX_TEXT_CHARS` characters, each shown as written
-    (:func:`~babbler.store.records.check_shown_text`)."""
-    check_text(value, name)
-    if len(value) > MAX_TEXT_CHARS:
-        raise ValueError(f"{name} is {len(value)} characters long, over the limit of {MAX_TEXT_CHARS}")
-    check_shown_text(value, name)
+    (:func:`babbler.validation.name_text`)."""
+    validation.name_text(value, name, MAX_TEXT_CHARS)
 
 
 def _check_keys(value: Any, keys: tuple[str, ...], where: str) -> None:
     if not isinstance(value, dict):
-        raise TypeError(f"{where} must be a mapping, got {type(value).__name__}")
+        raise WrongType(f"{where} must be a mapping, got {type(value).__name__}")
     missing = [key for key in keys if key not in value]
     if missing:
-        raise ValueError(f"{where} lacks the key(s) {missing}")
+        raise InvalidInput(f"{where} lacks the key(s) {missing}")
     extra = sorted(set(value) - set(keys))
     if extra:
-        raise ValueError(f"{where} has unexpected key(s) {extra}")
+        raise InvalidInput(f"{where} has unexpected key(s) {extra}")

@@ -39,6 +39,7 @@ from sqlalchemy import Connection, CursorResult, RowMapping
 from sqlalchemy.exc import DBAPIError, IntegrityError, SQLAlchemyError
 
 from babbler import serialization
+from babbler.errors import InvalidInput, WrongType
 from babbler.store import brain_file
 from babbler.store.backends import Backend
 from babbler.store.errors import BrainFileError, NotFoundError, StoreError
@@ -270,16 +271,16 @@ class SqlStore:
         with self._transaction() as db:
             session = _require_session(db, record.session_id)
             if session["robot_id"] != record.robot_id:
-                raise ValueError(
+                raise InvalidInput(
                     f"session {record.session_id} belongs to robot {session['robot_id']}, not robot {record.robot_id}"
                 )
             if session["ended_at"] is not None:
-                raise ValueError(f"session {record.session_id} has ended; start a new one to log ticks")
+                raise InvalidInput(f"session {record.session_id} has ended; start a new one to log ticks")
             taken = db.row(
                 "SELECT id FROM utterances WHERE robot_id = ? AND tick = ?", (record.robot_id, int(record.tick))
             )
             if taken is not None:
-                raise ValueError(f"robot {record.robot_id} already has tick {record.tick} logged")
+                raise InvalidInput(f"robot {record.robot_id} already has tick {record.tick} logged")
             seq = _next_seq(db, record.robot_id)
             return db.new_id(
                 "INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, context, action,"
@@ -385,7 +386,7 @@ class SqlStore:
         check_text(source, "source")
         check_finite(received_at, "received_at")
         if not isinstance(applied, (bool, np.bool_)):
-            raise TypeError(f"applied must be a bool, got {type(applied).__name__}")
+            raise WrongType(f"applied must be a bool, got {type(applied).__name__}")
         if note is not None:
             check_text(note, "note")
         if self._backend.one_statement_writes:
@@ -406,7 +407,7 @@ class SqlStore:
                     f"utterance {utterance_id} does not exist; pass robot_id to log a reward for an unknown utterance"
                 )
             elif applied:
-                raise ValueError(f"a reward for an unknown utterance ({utterance_id}) cannot have been applied")
+                raise InvalidInput(f"a reward for an unknown utterance ({utterance_id}) cannot have been applied")
             else:
                 linked, owner = None, robot_id
             seq = _next_seq(db, owner)
@@ -441,9 +442,9 @@ class SqlStore:
             if row is None:
                 raise NotFoundError(f"reward {reward_id} does not exist")
             if not row["applied"]:
-                raise ValueError(f"reward {reward_id} was not applied, so there is nothing to undo")
+                raise InvalidInput(f"reward {reward_id} was not applied, so there is nothing to undo")
             if row["undone_at"] is not None:
-                raise ValueError(f"reward {reward_id} was already undone at {row['undone_at']}")
+                raise InvalidInput(f"reward {reward_id} was already undone at {row['undone_at']}")
             seq = _next_seq(db, row["robot_id"])
             db.run("UPDATE rewards SET undone_at = ?, undo_seq = ? WHERE id = ?", (float(at), seq, reward_id))
 
@@ -685,7 +686,7 @@ def _rollback(connection: Connection) -> None:
 
 def _config_json(config: Any) -> str:
     if not isinstance(config, dict):
-        raise TypeError(f"config must be a dict, got {type(config).__name__}")
+        raise WrongType(f"config must be a dict, got {type(config).__name__}")
     return encode_json(config, "config")
 
 

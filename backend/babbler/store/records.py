@@ -7,15 +7,18 @@ action 10 ``float64`` (80 bytes), so both come back bit for bit.
 from __future__ import annotations
 
 import json
-import math
-import unicodedata
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from babbler import validation
 from babbler.brain.context import CONTEXT_DIM, MOUTH_DIM
+from babbler.errors import InvalidInput, WrongType
 from babbler.learners.base import LABELS  # the one list of reward labels
+from babbler.validation import finite as check_finite
+from babbler.validation import shown_text as check_shown_text
+from babbler.validation import text as check_text
 
 ACTION_DIM = MOUTH_DIM  # an action is the mouth's part of a context
 HL_DIM = 10
@@ -195,7 +198,7 @@ def check_tick_record(record: TickRecord) -> None:
     if record.context_id is not None:
         check_count(record.context_id, "context_id")
     if not isinstance(record.is_new_context, (bool, np.bool_)):
-        raise TypeError(f"is_new_context must be a bool, got {type(record.is_new_context).__name__}")
+        raise WrongType(f"is_new_context must be a bool, got {type(record.is_new_context).__name__}")
     check_context(record.context)
     if record.action is not None:
         check_action(record.action)
@@ -207,98 +210,62 @@ def check_tick_record(record: TickRecord) -> None:
     if record.distance is not None:
         check_finite(record.distance, "distance")
         if record.distance < 0:
-            raise ValueError(f"distance must be >= 0, got {record.distance}")
+            raise InvalidInput(f"distance must be >= 0, got {record.distance}")
     check_finite(record.created_at, "created_at")
 
 
 def check_count(value: Any, name: str) -> None:
     """An integer in [0, 2**63 - 1] (what an SQLite INTEGER holds); bools are refused."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if not 0 <= int(value) <= SQLITE_MAX_INT:
-        raise ValueError(f"{name} must be between 0 and 2**63 - 1, got {value}")
+    validation.integer(value, name, 0, SQLITE_MAX_INT)
 
 
 def check_int(value: Any, name: str) -> None:
     """Any integer an SQLite INTEGER holds ([-2**63, 2**63 - 1]); bools are refused."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an int, got {type(value).__name__}")
-    if not -SQLITE_MAX_INT - 1 <= int(value) <= SQLITE_MAX_INT:
-        raise ValueError(f"{name} is out of the 64-bit range: {value}")
-
-
-def check_text(value: Any, name: str) -> None:
-    """A non-empty string."""
-    if not isinstance(value, str):
-        raise TypeError(f"{name} must be a str, got {type(value).__name__}")
-    if not value:
-        raise ValueError(f"{name} must not be empty")
-
-
-# Controls (C0, C1 such as U+0085), format characters (bidi overrides such as U+202E, zero-width
-# characters), surrogates, private-use and unassigned code points, line and paragraph separators.
-_UNSHOWN_CATEGORIES = frozenset({"Cc", "Cf", "Cs", "Co", "Cn", "Zl", "Zp"})
-
-
-def check_shown_text(value: str, name: str) -> None:
-    """Text that people see as it is: no character that is invisible, reorders what follows, breaks a
-    line, or is no character at all (a lone surrogate). Raises ValueError naming the first one."""
-    for index, char in enumerate(value):
-        if unicodedata.category(char) in _UNSHOWN_CATEGORIES:
-            raise ValueError(f"{name} may not hold U+{ord(char):04X} (character {index + 1}): it is not shown as "
-                             "written (a control, an invisible or direction-changing character)")
-
-
-def check_finite(value: Any, name: str) -> None:
-    """A finite real number."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name} must be a number, got {type(value).__name__}")
-    if not math.isfinite(float(value)):
-        raise ValueError(f"{name} must be finite, got {value}")
+    validation.integer(value, name, -SQLITE_MAX_INT - 1, SQLITE_MAX_INT)
 
 
 def check_context(context: Any) -> None:
     """A (725,) float32 array of finite values."""
     if not isinstance(context, np.ndarray):
-        raise TypeError(f"context must be a numpy array, got {type(context).__name__}")
+        raise WrongType(f"context must be a numpy array, got {type(context).__name__}")
     if context.shape != (CONTEXT_DIM,):
-        raise ValueError(f"context must have shape ({CONTEXT_DIM},), got {context.shape}")
+        raise InvalidInput(f"context must have shape ({CONTEXT_DIM},), got {context.shape}")
     if context.dtype != np.float32:
-        raise ValueError(f"context must be float32, got {context.dtype}")
+        raise InvalidInput(f"context must be float32, got {context.dtype}")
     if not np.all(np.isfinite(context)):
-        raise ValueError(f"context has {int(np.sum(~np.isfinite(context)))} non-finite values")
+        raise InvalidInput(f"context has {int(np.sum(~np.isfinite(context)))} non-finite values")
 
 
 def check_action(action: Any) -> None:
     """A (10,) float array with finite values in the unit box [0, 1]."""
     if not isinstance(action, np.ndarray):
-        raise TypeError(f"action must be a numpy array or None, got {type(action).__name__}")
+        raise WrongType(f"action must be a numpy array or None, got {type(action).__name__}")
     if action.shape != (ACTION_DIM,):
-        raise ValueError(f"action must have shape ({ACTION_DIM},), got {action.shape}")
+        raise InvalidInput(f"action must have shape ({ACTION_DIM},), got {action.shape}")
     if action.dtype.kind != "f":
-        raise ValueError(f"action must be a float array, got {action.dtype}")
+        raise InvalidInput(f"action must be a float array, got {action.dtype}")
     if not np.all(np.isfinite(action)):
-        raise ValueError("action has non-finite values")
+        raise InvalidInput("action has non-finite values")
     if np.any(action < 0.0) or np.any(action > 1.0):
-        raise ValueError(f"action must lie in the unit box [0, 1], got min {action.min()} max {action.max()}")
+        raise InvalidInput(f"action must lie in the unit box [0, 1], got min {action.min()} max {action.max()}")
 
 
 def check_hl(hl: Any) -> None:
     """A dict of the 10 HL parameter names to finite numbers."""
     if not isinstance(hl, dict):
-        raise TypeError(f"hl must be a dict or None, got {type(hl).__name__}")
+        raise WrongType(f"hl must be a dict or None, got {type(hl).__name__}")
     if len(hl) != HL_DIM:
-        raise ValueError(f"hl must hold the {HL_DIM} HL values, got {len(hl)}")
+        raise InvalidInput(f"hl must hold the {HL_DIM} HL values, got {len(hl)}")
     for key, value in hl.items():
         if not isinstance(key, str):
-            raise TypeError(f"hl keys must be str, got {type(key).__name__}")
+            raise WrongType(f"hl keys must be str, got {type(key).__name__}")
         check_finite(value, f"hl[{key!r}]")
 
 
 def check_label(label: Any) -> None:
     """One of "good", "none", "bad"."""
     if label not in LABELS:
-        raise ValueError(f"label must be one of {LABELS}, got {label!r}")
+        raise InvalidInput(f"label must be one of {LABELS}, got {label!r}")
 
 
 def encode_context(context: np.ndarray) -> bytes:
@@ -324,11 +291,11 @@ def encode_json(value: Any, name: str) -> str:
     try:
         return json.dumps(value, separators=(",", ":"), allow_nan=False, default=_numpy_scalar)
     except (TypeError, ValueError) as error:
-        raise ValueError(f"{name} must be plain JSON: {error}") from None
+        raise InvalidInput(f"{name} must be plain JSON: {error}") from None
 
 
 def _numpy_scalar(value: Any) -> Any:
     # HL values and configs often arrive as numpy scalars; JSON takes them as Python numbers.
     if isinstance(value, (np.integer, np.floating, np.bool_)):
         return value.item()
-    raise TypeError(f"{type(value).__name__} is not JSON-serializable")
+    raise WrongType(f"{type(value).__name__} is not JSON-serializable")

@@ -51,6 +51,7 @@ from sqlalchemy import (
 )
 from sqlalchemy.exc import SQLAlchemyError
 
+from babbler.errors import InvalidInput
 from babbler.store.errors import SchemaVersionError, StoreError
 
 Step = str | Callable[[Operations], None]
@@ -223,4 +224,4 @@ def check_sequence(migrations: Sequence[Migration]) -> None:
     """Raise ValueError unless the versions are 1, 2, … in order."""
     versions = [migration.version for migration in migrations]
     if versions != list(range(1, len(versions) + 1)):
-        raise ValueError(f"migration versions must be 1, 2, … in order, got {versions}")
+        raise InvalidInput(f"migration versions must be 1, 2, … in order, got {versions}")

@@ -14,18 +14,10 @@ random draws: the runs at 0% and at 25% error differ only where an error fires.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
+from babbler import validation
 from babbler.learners.base import LABELS
-
-
-def _check_probability(name: str, value: float) -> float:
-    value = float(value)
-    if not math.isfinite(value) or not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
-    return value
 
 
 class NoisyChannel:
@@ -42,8 +34,8 @@ class NoisyChannel:
     """
 
     def __init__(self, error: float, rng: np.random.Generator, abstain: float = 0.0) -> None:
-        self.error = _check_probability("error", error)
-        self.abstain = _check_probability("abstain", abstain)
+        self.error = validation.rate(error, "error")
+        self.abstain = validation.rate(abstain, "abstain")
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
         self.rng = rng

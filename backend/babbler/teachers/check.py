@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from babbler.body import SAMPLE_RATE
+from babbler.errors import Internal
 from babbler.learners.base import LABELS
 from babbler.serialization import dumps, loads
 from babbler.teachers import family
@@ -43,7 +44,7 @@ _BAD_VALUES: dict[str, Any] = {
 }
 
 
-class TeacherCheckError(AssertionError):
+class TeacherCheckError(Internal, AssertionError):
     """A registered teacher broke the contract; the message names the check."""
 
 

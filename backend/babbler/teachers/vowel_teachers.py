@@ -32,13 +32,13 @@ with the *other* learner's last answer, which is noise to both.
 from __future__ import annotations
 
 import heapq
-import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from babbler import validation
 from babbler.body import Body
 from babbler.teachers.channel import NoisyChannel
 from babbler.teachers.judge import TriStateJudge
@@ -96,12 +96,6 @@ class Judgement:
     converged: bool
 
 
-def _check_rate(name: str, value: float) -> float:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and 0.0 <= value <= 1.0):
-        raise ValueError(f"{name} must be in [0, 1], got {value!r}")
-    return float(value)
-
-
 class Teacher(ABC):
     """Shared machinery: vowel rotation, per-vowel judges, the noisy channel, HL distances.
 
@@ -130,13 +124,11 @@ class Teacher(ABC):
             raise ValueError("a teacher needs at least one vowel")
         for vowel in vowels:
             body.target_action(vowel)  # raises on an unknown vowel
-        if not (math.isfinite(delay) and delay >= 0):
-            raise ValueError(f"delay must be >= 0 seconds, got {delay!r}")
         self.body = body
         self.vowels = tuple(vowels)
-        self.error = _check_rate("error", error)
-        self.abstain = _check_rate("abstain", abstain)
-        self.delay = float(delay)
+        self.error = validation.rate(error, "error")
+        self.abstain = validation.rate(abstain, "abstain")
+        self.delay = validation.finite(delay, "delay (seconds)", 0.0)
         streams = np.random.SeedSequence([seed, 0xB4B]).spawn(2)
         self.prompt_rng = np.random.default_rng(streams[0])
         self.channel = NoisyChannel(self.error, np.random.default_rng(streams[1]), self.abstain)

@@ -27,13 +27,10 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def run_export(args: argparse.Namespace) -> int:
     from babbler.cli import UsageError
-    from babbler.store import NotFoundError
 
     with open_database(args.db) as store:
         try:
             store.export_brain(args.robot, args.output)
-        except NotFoundError as error:
-            raise UsageError(str(error)) from None
         except OSError as error:
             raise UsageError(f"cannot write {args.output}: {error.strerror or error}") from None
     print(f"exported robot {args.robot} to {args.output}")

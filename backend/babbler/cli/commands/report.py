@@ -23,16 +23,13 @@ def register(commands: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from babbler.cli import UsageError
-    from babbler.report import NothingToReport, write_report
-    from babbler.store import NotFoundError
+    from babbler.report import write_report
 
     if args.output.is_dir():
         raise UsageError(f"{args.output} is a directory; give a file name such as report.html")
     with open_database(args.db) as store:
         try:
             path = write_report(store, args.robot, args.output)
-        except (NotFoundError, NothingToReport) as error:
-            raise UsageError(str(error)) from None
         except OSError as error:
             raise UsageError(f"cannot write {args.output}: {error.strerror or error}") from None
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB) for robot {args.robot}")

@@ -36,18 +36,15 @@ def add_db_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def open_database(where: str | Path, *, create: bool = False) -> Store:
-    """Open the database at ``where`` (a path or a URL); a missing SQLite file (unless ``create``) or an
-    unusable database is a UsageError."""
+    """Open the database at ``where`` (a path or a URL); a missing SQLite file (unless ``create``) is a
+    UsageError, an unusable database a :class:`~babbler.store.StoreError` (the command line prints both)."""
     from babbler.cli import UsageError
-    from babbler.store import StoreError, open_store
+    from babbler.store import open_store
 
     is_url = "://" in str(where)
     if not create and not is_url and not Path(where).exists():
         raise UsageError(f"no database at {where}")
-    try:
-        return open_store(str(where) if is_url else Path(where))
-    except StoreError as error:
-        raise UsageError(str(error)) from None
+    return open_store(str(where) if is_url else Path(where))
 
 
 def run_list(args: argparse.Namespace) -> int:
@@ -71,14 +68,8 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def run_delete(args: argparse.Namespace) -> int:
-    from babbler.cli import UsageError
-    from babbler.store import NotFoundError
-
     with open_database(args.db) as store:
-        try:
-            name = store.get_robot(args.robot).name
-            store.delete_robot(args.robot)
-        except NotFoundError as error:
-            raise UsageError(str(error)) from None
+        name = store.get_robot(args.robot).name
+        store.delete_robot(args.robot)
     print(f"deleted robot {args.robot} ({name})")
     return 0

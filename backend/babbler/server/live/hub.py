@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from babbler.errors import Conflict
 from babbler.server.live.replay import restore_brain
 from babbler.server.live.session import LiveSession, Peer
 from babbler.server.metrics import Metrics
@@ -22,11 +23,11 @@ __all__ = ["LiveHub", "RobotElsewhere", "RobotFull"]
 log = logging.getLogger(__name__)
 
 
-class RobotFull(Exception):
+class RobotFull(Conflict):
     """The robot already has :attr:`Settings.max_connections_per_robot` pages."""
 
 
-class RobotElsewhere(Exception):
+class RobotElsewhere(Conflict):
     """Another instance on the same database serves the robot live (see :meth:`Store.claim_robot`)."""
 
 
