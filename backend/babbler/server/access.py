@@ -48,6 +48,7 @@ import threading
 from dataclasses import dataclass
 from typing import Literal
 
+from babbler.errors import Forbidden, Unauthorized
 from babbler.server.settings import Settings
 from babbler.store import NotFoundError, Store
 
@@ -122,6 +123,10 @@ class Decision:
     @property
     def allowed(self) -> bool:
         return self.grant is not None
+
+    def error(self) -> Unauthorized | Forbidden:
+        """The refusal as an error of the family (:class:`Unauthorized` for 401, else :class:`Forbidden`)."""
+        return Unauthorized(self.reason) if self.status == 401 else Forbidden(self.reason)
 
 
 class Access:

@@ -9,13 +9,11 @@ from concurrent.futures import ThreadPoolExecutor
 from contextlib import asynccontextmanager
 from pathlib import Path
 
-from fastapi import FastAPI, Request
-from fastapi.encoders import jsonable_encoder
-from fastapi.exceptions import RequestValidationError
+from fastapi import FastAPI
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 
 from babbler import __version__
-from babbler.server import routes, ws
+from babbler.server import failures, routes, ws
 from babbler.server.api_docs import render_docs
 from babbler.server.board import SharedSnapshot
 from babbler.server.access import Access
@@ -92,7 +90,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_middleware(SecurityHeaders)  # added last, so outermost: the guard's refusals get the headers
     redact_access_log()
 
-    app.add_exception_handler(RequestValidationError, _invalid_request)
+    failures.install(app)  # the error family's statuses, in one place
 
     @app.get("/api/health", tags=["health"])
     def health() -> dict[str, str]:
@@ -107,22 +105,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(ws.router)
     _serve_page(app, settings.frontend_dist)
     return app
-
-
-async def _invalid_request(request: Request, error: Exception) -> JSONResponse:
-    """FastAPI's 422, with text that JSON cannot carry (a lone surrogate the client sent) escaped."""
-    assert isinstance(error, RequestValidationError)
-    return JSONResponse({"detail": _encodable(jsonable_encoder(error.errors()))}, status_code=422)
-
-
-def _encodable(value: object) -> object:
-    if isinstance(value, str):
-        return value.encode("utf-8", "backslashreplace").decode("utf-8")
-    if isinstance(value, list):
-        return [_encodable(item) for item in value]
-    if isinstance(value, dict):
-        return {_encodable(key): _encodable(item) for key, item in value.items()}
-    return value
 
 
 def _serve_page(app: FastAPI, dist: Path) -> None:

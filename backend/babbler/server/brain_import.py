@@ -20,7 +20,6 @@ The trial runs on a copy that is thrown away; what is stored is the file's tree.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -28,9 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from babbler import serialization
+from babbler import serialization, validation
 from babbler.brain import validate_brain_tree
 from babbler.brain.babbling import robot_learner
+from babbler.errors import InvalidInput
 from babbler.learners import resolve_saved
 from babbler.server.settings import Settings
 from babbler.store import BrainFileError
@@ -130,10 +130,10 @@ def _check_config(config: dict[str, Any], tree: dict[str, Any], content_learner:
                   content_voice: str) -> dict[str, Any]:
     from babbler.brain.brain import BrainConfig
 
-    size = len(json.dumps(config, separators=(",", ":")))
-    if size > MAX_CONFIG_BYTES:
-        raise BrainFileError(f"not a valid brain file: robot.config is {size} bytes of JSON, over the limit of "
-                             f"{MAX_CONFIG_BYTES}")
+    try:
+        validation.json_size(config, "robot.config", MAX_CONFIG_BYTES)
+    except InvalidInput as error:
+        raise BrainFileError(f"not a valid brain file: {error}") from None
     brain = tree.get("brain")
     own = brain.get("config") if isinstance(brain, dict) else None
     try:

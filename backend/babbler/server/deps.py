@@ -5,9 +5,10 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import Depends, HTTPException, Path, Request
+from fastapi import Depends, Path, Request
 from fastapi.security import APIKeyQuery, HTTPAuthorizationCredentials, HTTPBearer
 
+from babbler.errors import Unavailable
 from babbler.server.access import Access, Decision
 from babbler.server.live import LiveHub
 from babbler.server.metrics import Metrics
@@ -33,21 +34,21 @@ def get_store(request: Request) -> Store:
     """The app's store, opened by the lifespan (503 when the app was built but not started)."""
     store = getattr(request.app.state, "store", None)
     if store is None:
-        raise HTTPException(status_code=503, detail="the database is not open: the app has not started")
+        raise Unavailable("the database is not open: the app has not started")
     return store
 
 
 def get_hub(request: Request) -> LiveHub:
     hub = getattr(request.app.state, "hub", None)
     if hub is None:
-        raise HTTPException(status_code=503, detail="the live robots are not running: the app has not started")
+        raise Unavailable("the live robots are not running: the app has not started")
     return hub
 
 
 def get_access(request: Request) -> Access:
     access = getattr(request.app.state, "access", None)
     if access is None:
-        raise HTTPException(status_code=503, detail="the server has not started")
+        raise Unavailable("the server has not started")
     return access
 
 
@@ -72,8 +73,7 @@ def _enforce(decision: Decision, metrics: Metrics, what: str, request: Request) 
     if decision.grant is None:
         client = request.client.host if request.client else "?"
         metrics.refused(what, f"{request.method} {request.url.path} from {client}: {decision.reason}")
-        raise HTTPException(status_code=decision.status, detail=decision.reason,
-                            headers={"WWW-Authenticate": "Bearer"})
+        raise decision.error()
     return decision.grant
 
 

@@ -26,11 +26,22 @@ from functools import partial
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
+from babbler.errors import BabblerError, Conflict
 from babbler.server.access import Access
 from babbler.server.board import SharedSnapshot
 from babbler.server.doorway import Doorway, Refusal
+from babbler.server.failures import (
+    CLOSE_FULL,
+    CLOSE_NO_TOKEN,
+    CLOSE_POLICY,
+    CLOSE_PROTOCOL,
+    CLOSE_SERVER_ERROR,
+    CLOSE_UNKNOWN_ROBOT,
+    CLOSE_WRONG_TOKEN,
+    close_code,
+    socket_message,
+)
 from babbler.server.live import LiveHub, LiveSession
-from babbler.server.live.hub import RobotElsewhere, RobotFull
 from babbler.server.live.session import UNDO_KEPT
 from babbler.server.metrics import Metrics
 from babbler.server.protocol import (
@@ -57,12 +68,6 @@ log = logging.getLogger(__name__)
 
 router = APIRouter()
 
-CLOSE_POLICY = 1008
-CLOSE_PROTOCOL = 1002
-CLOSE_UNKNOWN_ROBOT = 4404
-CLOSE_NO_TOKEN = 4401
-CLOSE_WRONG_TOKEN = 4403
-CLOSE_FULL = 1013
 FLOOD_WINDOW_S = 10.0
 SEND_QUEUE = 512  # messages waiting for a slow page; beyond, new ones are dropped for it
 HOST_QUEUE = 2  # host snapshots waiting for a slow host page (each can be ~100 KB)
@@ -93,6 +98,10 @@ class SocketPeer:
 
     def error(self, code: str, message: str) -> None:
         self.send_text(ErrorMessage(code=code, message=message).model_dump_json())  # type: ignore[arg-type]
+
+    def fail(self, error: BabblerError) -> None:
+        """Tell the page about ``error`` (its code from :mod:`babbler.server.failures`)."""
+        self.send_text(socket_message(error).model_dump_json())
 
     def _put(self, item: tuple[str, object, object]) -> None:
         if self._closing:
@@ -258,10 +267,11 @@ async def read_hello(websocket: WebSocket, peer: SocketPeer, gate: _Gate, settin
         return parsed
 
 
-async def refuse(peer: SocketPeer, status: int, reason: str) -> None:
-    """Tell the page why its token was refused, then close (4401: no token, 4403: a wrong one)."""
-    peer.error("refused", reason)
-    await peer.close(CLOSE_NO_TOKEN if status == 401 else CLOSE_WRONG_TOKEN, reason)
+async def refuse(peer: SocketPeer, error: BabblerError) -> None:
+    """Tell the page why it is refused, then close the socket with the error's close code
+    (:func:`babbler.server.failures.close_code`: 4401 no token, 4403 a wrong one, 1013 full or busy)."""
+    peer.fail(error)
+    await peer.close(close_code(error) or CLOSE_SERVER_ERROR, error.message)
 
 
 async def _exists(hub: LiveHub, robot_id: int) -> bool:
@@ -303,8 +313,7 @@ class _Place:
             return False
         if not self.hub.open_connection():
             self.doorway.release(self.address)
-            peer.error("refused", "the server has its maximum of connections; try again later")
-            await peer.close(CLOSE_FULL, "the server has its maximum of connections")
+            await refuse(peer, Conflict("the server has its maximum of connections; try again later"))
             return False
         self.held = True
         return True
@@ -317,8 +326,7 @@ class _Place:
 
     async def _refuse(self, peer: SocketPeer, refusal: Refusal) -> None:
         self.hub.metrics.limit(refusal.limit, refusal.reason)
-        peer.error("refused", refusal.reason)
-        await peer.close(CLOSE_FULL, refusal.reason)
+        await refuse(peer, Conflict(refusal.reason))
 
 
 async def _handshake(websocket: WebSocket, peer: SocketPeer, gate: _Gate, hub: LiveHub, robot_id: int,
@@ -329,7 +337,7 @@ async def _handshake(websocket: WebSocket, peer: SocketPeer, gate: _Gate, hub: L
     decision = await asyncio.to_thread(access.robot, robot_id, hello.token)
     if not decision.allowed:
         hub.metrics.refused("robot socket", f"robot {robot_id} ({gate.who}): {decision.reason}")
-        await refuse(peer, decision.status, decision.reason)
+        await refuse(peer, decision.error())
         return None
     if not await place.take(peer):
         return None
@@ -338,13 +346,8 @@ async def _handshake(websocket: WebSocket, peer: SocketPeer, gate: _Gate, hub: L
         return None
     try:
         return await hub.join(robot_id, peer)
-    except RobotElsewhere as elsewhere:
-        peer.error("refused", f"{elsewhere}; open it there, or wait until it is closed")
-        await peer.close(CLOSE_FULL, "the robot is live on another instance")
-        return None
-    except RobotFull as full:
-        peer.error("refused", f"{full}; close one of its pages first")
-        await peer.close(CLOSE_FULL, "the robot has its maximum of pages")
+    except Conflict as busy:  # the robot has all its pages, or is live on another instance
+        await refuse(peer, busy)
         return None
 
 
@@ -395,7 +398,7 @@ def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_sa
     try:
         kind, utterance_id, sample_rate, samples = decode_audio(frame, max_samples)
     except AudioFrameError as error:
-        peer.error("bad_audio", str(error))
+        peer.fail(error)
         return
     if kind != KIND_MICROPHONE:
         peer.error("bad_audio", f"a page may send only microphone audio (kind {KIND_MICROPHONE}), not kind {kind}")
@@ -423,7 +426,7 @@ async def _open(websocket: WebSocket) -> tuple[Settings, LiveHub, Access] | None
         await websocket.close(code=CLOSE_POLICY, reason="origin not allowed")
         return None
     if hub is None or access is None:
-        await websocket.close(code=1011, reason="the server is not started")
+        await websocket.close(code=CLOSE_SERVER_ERROR, reason="the server is not started")
         return None
     return settings, hub, access
 
@@ -466,6 +469,8 @@ async def _serve_robot(websocket: WebSocket, robot_id: int, settings: Settings, 
                     await _dispatch_text(message["text"], peer, session, received)
                 elif message.get("bytes") is not None:
                     _dispatch_audio(message["bytes"], peer, session, max_samples, gate, budget)
+            except BabblerError as error:
+                peer.fail(error)
             except Exception:
                 log.exception("robot %s: a message could not be handled", robot_id)
                 peer.error("internal", "the server could not handle that message; the robot carries on")
@@ -517,7 +522,7 @@ async def host_socket(websocket: WebSocket) -> None:
         decision = access.host(hello.token)
         if not decision.allowed:
             hub.metrics.refused("host socket", f"from {client}: {decision.reason}")
-            await refuse(peer, decision.status, decision.reason)
+            await refuse(peer, decision.error())
             return
         if not await place.take(peer):
             return

@@ -99,7 +99,8 @@ class LiveHub:
             if session is None:
                 spread = bool(self.sessions) or self._opening > 0  # others live, or opening with this one
                 if not await asyncio.to_thread(self.store.claim_robot, robot_id):
-                    raise RobotElsewhere(f"robot {robot_id} is live on another instance of this school's server")
+                    raise RobotElsewhere(f"robot {robot_id} is live on another instance of this school's server; "
+                                         "open it there, or wait until it is closed")
                 self._opening += 1
                 try:
                     session = await LiveSession.open(self.store, robot_id, self.settings, self.metrics,
@@ -115,7 +116,7 @@ class LiveHub:
             limit = self.settings.max_connections_per_robot
             if len(session.peers) >= limit:
                 self.metrics.limit("connections_per_robot", f"robot {robot_id} already has {limit} pages")
-                raise RobotFull(f"robot {robot_id} already has {limit} pages connected")
+                raise RobotFull(f"robot {robot_id} already has {limit} pages connected; close one of its pages first")
             expiry = self._expiries.pop(robot_id, None)
             if expiry is not None:
                 expiry.cancel()

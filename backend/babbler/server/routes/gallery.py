@@ -7,15 +7,15 @@ import io
 
 import numpy as np
 import soundfile
-from fastapi import APIRouter, HTTPException, Path, Response
+from fastapi import APIRouter, Path, Response
 from fastapi.concurrency import run_in_threadpool
 
 from babbler.body import Body
+from babbler.errors import Conflict, NotFound
 from babbler.server.deps import SQLITE_MAX_ID, HubDep, RobotAccess, RobotId, StoreDep
 from babbler.server.live.hub import LiveHub
 from babbler.server.live.views import utterance_formants
 from babbler.server.models import Gallery, GalleryEntry
-from babbler.server.routes.robots import require_robot
 
 router = APIRouter(prefix="/api/robots", tags=["gallery"], responses={
     401: {"description": "no token, and this server requires one"},
@@ -49,12 +49,11 @@ def _body(voice: str) -> Body:
 
 
 async def _best_actions(hub: LiveHub, robot_id: int) -> dict[int, tuple[np.ndarray, int]]:
-    """The robot's learned actions, or a 409 naming why its brain cannot give them (a corrupt state)."""
+    """The robot's learned actions, or :class:`Conflict` naming why its stored brain cannot give them."""
     try:
         return await hub.best_actions(robot_id)
-    except ValueError as error:
-        raise HTTPException(status_code=409, detail=f"robot {robot_id}'s brain cannot give its learned actions: "
-                                                    f"{error}") from None
+    except ValueError as error:  # a learner's check of its own (corrupt) state
+        raise Conflict(f"robot {robot_id}'s brain cannot give its learned actions: {error}") from None
 
 
 @router.get("/{robot_id:int}/gallery")
@@ -64,7 +63,7 @@ async def gallery(robot_id: RobotId, store: StoreDep, hub: HubDep, _: RobotAcces
     Where tokens are required, ``audio_url`` needs the robot's token too: add ``?token=`` to it
     (an ``<audio>`` element cannot send a header), or fetch it with the header into a blob.
     """
-    robot = await run_in_threadpool(require_robot, store, robot_id)
+    robot = await run_in_threadpool(store.get_robot, robot_id)
     best = await _best_actions(hub, robot_id)
     body = _body(robot.voice)
 
@@ -84,10 +83,10 @@ async def gallery(robot_id: RobotId, store: StoreDep, hub: HubDep, _: RobotAcces
 async def context_audio(robot_id: RobotId, store: StoreDep, hub: HubDep, _: RobotAccess,
                         context_id: int = Path(ge=0, le=SQLITE_MAX_ID)) -> Response:
     """The context's learned vowel (its learner's best action) as a WAV file."""
-    robot = await run_in_threadpool(require_robot, store, robot_id)
+    robot = await run_in_threadpool(store.get_robot, robot_id)
     best = await _best_actions(hub, robot_id)
     if context_id not in best:
-        raise HTTPException(status_code=404, detail=f"robot {robot_id} has no context {context_id}")
+        raise NotFound(f"robot {robot_id} has no context {context_id}")
 
     action = np.asarray(best[context_id][0], dtype=np.float64).tobytes()
     return Response(await run_in_threadpool(rendered_wav, robot.voice, action), media_type="audio/wav",

@@ -18,11 +18,12 @@ import threading
 import zipfile
 from pathlib import Path
 
-from fastapi import APIRouter, HTTPException, Query, Request, Response, status
+from fastapi import APIRouter, Query, Request, Response, status
 from fastapi.concurrency import run_in_threadpool
 
-from babbler import learners, serialization
+from babbler import learners, serialization, validation
 from babbler.brain.brain import Brain, BrainConfig
+from babbler.errors import Conflict, InvalidInput, TooLarge
 from babbler.mouth.voices import VOICE_NAMES
 from babbler.server.access import Access, join_path
 from babbler.server.brain_import import check_importable, import_limits
@@ -38,6 +39,7 @@ from babbler.server.deps import (
     StoreDep,
 )
 from babbler.brain.checkpoint import checkpoint_tree
+from babbler.server.failures import UnsupportedMediaType
 from babbler.server.live.hub import LiveHub
 from babbler.server.metrics import Metrics
 from babbler.server.names import friendly_name, name_taken
@@ -52,8 +54,8 @@ from babbler.server.models import (
     TokenIssued,
 )
 from babbler.server.settings import Settings
-from babbler.store import BrainFileError, NotFoundError, Robot, Store
-from babbler.store.brain_file import check_name, read_brain_file
+from babbler.store import BrainFileError, Robot, Store
+from babbler.store.brain_file import read_brain_file
 
 router = APIRouter(prefix="/api/robots", tags=["robots"])
 
@@ -75,30 +77,21 @@ def created(robot: Robot, hub: LiveHub, token: str) -> RobotCreated:
     return RobotCreated(**public(robot, hub).model_dump(), token=token, join_path=join_path(robot.id, token))
 
 
-def require_robot(store: Store, robot_id: int) -> Robot:
-    """The robot, or a 404 naming it."""
-    try:
-        return store.get_robot(robot_id)
-    except NotFoundError as error:
-        raise HTTPException(status_code=404, detail=str(error)) from None
-
-
 def _room_for_one_more(store: Store, settings: Settings, metrics: Metrics) -> None:
     count = store.count_robots()
     if count >= settings.max_robots:
         metrics.limit("robots", f"{count} robots exist, the maximum is {settings.max_robots}")
-        raise HTTPException(status_code=409, detail=(
-            f"this server already holds its maximum of {settings.max_robots} robots; delete one first "
-            "(or start the server with a higher BABBLER_MAX_ROBOTS)"))
+        raise Conflict(f"this server already holds its maximum of {settings.max_robots} robots; delete one first "
+                       "(or start the server with a higher BABBLER_MAX_ROBOTS)")
 
 
 def _free_name(store: Store, name: str | None) -> str:
-    """``name``, or a friendly free one when None; a 409 when another robot has it (case aside)."""
+    """``name``, or a friendly free one when None; :class:`Conflict` when another robot has it (case aside)."""
     taken = store.robot_names()
     if name is None:
         return friendly_name(taken)
     if name_taken(name, taken):
-        raise HTTPException(status_code=409, detail=f"a robot named {name!r} exists already: choose another name")
+        raise Conflict(f"a robot named {name!r} exists already: choose another name")
     return name
 
 
@@ -149,13 +142,11 @@ def create_class(body: ClassCreate, store: StoreDep, hub: HubDep, access: Access
     with _creating:
         taken = store.robot_names()  # names only: creating never reads a robot's configuration
         if len(taken) + max(body.count, len(body.names)) > settings.max_robots:
-            raise HTTPException(status_code=409, detail=(
-                f"the class would pass this server's maximum of {settings.max_robots} robots "
-                f"({len(taken)} exist already)"))
+            raise Conflict(f"the class would pass this server's maximum of {settings.max_robots} robots "
+                           f"({len(taken)} exist already)")
         for name in body.names:
             if name_taken(name, taken):
-                raise HTTPException(status_code=409, detail=f"a robot named {name!r} exists already (or is given "
-                                                            "twice): choose another name")
+                raise Conflict(f"a robot named {name!r} exists already (or is given twice): choose another name")
             taken.append(name)
         names = list(body.names)
         while len(names) < body.count:
@@ -174,7 +165,7 @@ def list_robots(store: StoreDep, hub: HubDep, _: HostAccess) -> RobotsPublic:
 @router.get("/{robot_id:int}", responses={404: {"description": "no such robot"}, **_ACCESS_RESPONSES})
 def get_robot(robot_id: RobotId, store: StoreDep, hub: HubDep, _: RobotAccess) -> RobotPublic:
     """One robot."""
-    return public(require_robot(store, robot_id), hub)
+    return public(store.get_robot(robot_id), hub)
 
 
 @router.delete("/{robot_id:int}", status_code=status.HTTP_204_NO_CONTENT,
@@ -182,12 +173,10 @@ def get_robot(robot_id: RobotId, store: StoreDep, hub: HubDep, _: RobotAccess) -
 async def delete_robot(robot_id: RobotId, store: StoreDep, hub: HubDep, access: AccessDep,
                        _: RobotAccess) -> Response:
     """Delete a robot with its whole history; its pages are disconnected (code 4404)."""
-    await run_in_threadpool(require_robot, store, robot_id)
+    await run_in_threadpool(store.get_robot, robot_id)
     await hub.evict(robot_id, reason=f"robot {robot_id} was deleted")
     try:
         await run_in_threadpool(store.delete_robot, robot_id)
-    except NotFoundError as error:
-        raise HTTPException(status_code=404, detail=str(error)) from None
     finally:
         access.forget(robot_id)
     return Response(status_code=status.HTTP_204_NO_CONTENT)
@@ -200,11 +189,8 @@ def new_robot_token(robot_id: RobotId, store: StoreDep, access: AccessDep, _: Ho
 
     Pages already connected stay connected; a page that reconnects needs the new token.
     """
-    require_robot(store, robot_id)
-    try:
-        token = access.issue(robot_id)
-    except NotFoundError as error:
-        raise HTTPException(status_code=404, detail=str(error)) from None
+    store.get_robot(robot_id)
+    token = access.issue(robot_id)
     return TokenIssued(robot_id=robot_id, token=token, join_path=join_path(robot_id, token))
 
 
@@ -213,7 +199,7 @@ def new_robot_token(robot_id: RobotId, store: StoreDep, access: AccessDep, _: Ho
     404: {"description": "no such robot"}, **_ACCESS_RESPONSES})
 async def export_brain(robot_id: RobotId, store: StoreDep, hub: HubDep, _: RobotAccess) -> Response:
     """Download the robot's brain as a safe brain file (a live robot is checkpointed first)."""
-    robot = await run_in_threadpool(require_robot, store, robot_id)
+    robot = await run_in_threadpool(store.get_robot, robot_id)
     await hub.checkpoint(robot_id)
     data = await asyncio.to_thread(_export_bytes, store, robot_id)
     slug = re.sub(r"[^A-Za-z0-9_-]+", "-", robot.name).strip("-")[:40] or "robot"
@@ -224,10 +210,7 @@ async def export_brain(robot_id: RobotId, store: StoreDep, hub: HubDep, _: Robot
 def _export_bytes(store: Store, robot_id: int) -> bytes:
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "robot.brain"
-        try:
-            store.export_brain(robot_id, path)
-        except NotFoundError as error:
-            raise HTTPException(status_code=404, detail=str(error)) from None
+        store.export_brain(robot_id, path)
         return path.read_bytes()
 
 
@@ -251,39 +234,32 @@ async def import_robot(request: Request, store: StoreDep, hub: HubDep, settings:
     database is left untouched.
     """
     if media_type(request.headers.get("content-type")) not in (BRAIN_MEDIA_TYPE, None):
-        raise HTTPException(status_code=415, detail=f"send the brain file's bytes as {BRAIN_MEDIA_TYPE}")
+        raise UnsupportedMediaType(f"send the brain file's bytes as {BRAIN_MEDIA_TYPE}")
     limit = settings.max_brain_file_bytes
     declared = request.headers.get("content-length")
     if declared is not None and declared.isdigit() and int(declared) > limit:
         metrics.limit("brain_file", f"an upload declared {declared} bytes, the limit is {limit}")
-        raise HTTPException(status_code=413, detail=f"a brain file may have at most {limit} bytes")
+        raise TooLarge(f"a brain file may have at most {limit} bytes")
     chunks, size = [], 0
     async for chunk in request.stream():
         size += len(chunk)
         if size > limit:
             metrics.limit("brain_file", f"an upload passed {limit} bytes")
-            raise HTTPException(status_code=413, detail=f"a brain file may have at most {limit} bytes")
+            raise TooLarge(f"a brain file may have at most {limit} bytes")
         chunks.append(chunk)
     data = b"".join(chunks)
     if not data:
-        raise HTTPException(status_code=400, detail="the request body is empty: send the brain file's bytes")
+        raise InvalidInput("the request body is empty: send the brain file's bytes")
     if name is not None:
-        try:
-            check_name(name.strip(" "), "the name")
-        except ValueError as error:
-            raise HTTPException(status_code=400, detail=f"the name must be printable text: {error}") from None
+        name = validation.name_text(name.strip(" "), "the name")
     expanded = _expanded_size(data)
     if expanded is not None and expanded > settings.max_brain_unpacked_bytes:
         metrics.limit("brain_unpacked", f"an upload expands to {expanded} bytes, the limit is "
                       f"{settings.max_brain_unpacked_bytes}")
-        raise HTTPException(status_code=413, detail=(
-            f"this brain file expands to {expanded} bytes, over the limit of {settings.max_brain_unpacked_bytes}"))
+        raise TooLarge(f"this brain file expands to {expanded} bytes, over the limit of "
+                       f"{settings.max_brain_unpacked_bytes}")
     limits = import_limits(settings)
-    try:
-        robot_id, token = await run_in_threadpool(_import, store, access, settings, metrics, data,
-                                                  None if name is None else name.strip(" "), limits)
-    except (BrainFileError, ValueError) as error:
-        raise HTTPException(status_code=400, detail=str(error)) from None
+    robot_id, token = await run_in_threadpool(_import, store, access, settings, metrics, data, name, limits)
     return created(await run_in_threadpool(store.get_robot, robot_id), hub, token)
 
 

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi import APIRouter, Query, Response
 
+from babbler.errors import NotFound
 from babbler.server.deps import SQLITE_MAX_ID, RobotAccess, RobotId, StoreDep
 from babbler.server.models import HistoryPublic, HistoryRow, SessionPublic
-from babbler.server.routes.robots import require_robot
 from babbler.store import Store
 
 router = APIRouter(prefix="/api/robots", tags=["sessions"], responses={
@@ -19,13 +19,13 @@ SessionId = Query(None, ge=0, le=SQLITE_MAX_ID, description="only this session's
 
 def _require_session(store: Store, robot_id: int, session_id: int | None) -> None:
     if session_id is not None and all(s.id != session_id for s in store.list_sessions(robot_id)):
-        raise HTTPException(status_code=404, detail=f"robot {robot_id} has no session {session_id}")
+        raise NotFound(f"robot {robot_id} has no session {session_id}")
 
 
 @router.get("/{robot_id:int}/sessions")
 def list_sessions(robot_id: RobotId, store: StoreDep, _: RobotAccess) -> list[SessionPublic]:
     """The robot's teaching sessions, oldest first."""
-    require_robot(store, robot_id)
+    store.get_robot(robot_id)  # a 404 naming the robot
     return [SessionPublic(**vars(session)) for session in store.list_sessions(robot_id)]
 
 
@@ -33,7 +33,7 @@ def list_sessions(robot_id: RobotId, store: StoreDep, _: RobotAccess) -> list[Se
 def history(robot_id: RobotId, store: StoreDep, _: RobotAccess, session_id: int | None = SessionId,
             limit: int | None = Query(None, ge=1, le=100_000)) -> HistoryPublic:
     """Logged ticks in tick order (optionally one session's; ``limit`` keeps the newest)."""
-    require_robot(store, robot_id)
+    store.get_robot(robot_id)
     _require_session(store, robot_id, session_id)
     rows = [HistoryRow(**row) for row in store.utterance_history(robot_id, session_id=session_id, limit=limit)]
     return HistoryPublic(data=rows, count=len(rows))
@@ -43,7 +43,7 @@ def history(robot_id: RobotId, store: StoreDep, _: RobotAccess, session_id: int 
             responses={200: {"content": {"text/csv": {}}, "description": "one row per logged tick"}})
 def history_csv(robot_id: RobotId, store: StoreDep, _: RobotAccess, session_id: int | None = SessionId) -> Response:
     """The history as a CSV download (a spreadsheet opens it)."""
-    require_robot(store, robot_id)
+    store.get_robot(robot_id)
     _require_session(store, robot_id, session_id)
     suffix = "" if session_id is None else f"-session-{session_id}"
     return Response(store.utterance_csv(robot_id, session_id=session_id), media_type="text/csv",

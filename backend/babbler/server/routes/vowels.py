@@ -8,10 +8,11 @@ import json
 from typing import Any, Literal
 
 import soundfile
-from fastapi import APIRouter, HTTPException, Query, Response
+from fastapi import APIRouter, Query, Response
 from fastapi.concurrency import run_in_threadpool
 
 from babbler.body import Body
+from babbler.errors import NotFound, Unavailable
 from babbler.mouth.vowels import VOWEL_KEYS
 from babbler.paths import SHARED_DIR
 
@@ -27,7 +28,7 @@ def _shared(name: str) -> dict[str, Any]:
     try:
         return _document(name)
     except FileNotFoundError:
-        raise HTTPException(status_code=503, detail=f"shared/{name} is missing") from None
+        raise Unavailable(f"shared/{name} is missing") from None
 
 
 @router.get("")
@@ -58,6 +59,6 @@ def _target_wav(vowel: str, voice: str) -> bytes:
 async def target_audio(vowel: str, voice: Literal["man", "woman", "child"] = Query("child")) -> Response:
     """The vowel a robot is taught, said by a robot's own mouth in ``voice``: "Hear the target"."""
     if vowel not in VOWEL_KEYS:
-        raise HTTPException(status_code=404, detail=f"no vowel {vowel!r}; vowels are {', '.join(VOWEL_KEYS)}")
+        raise NotFound(f"no vowel {vowel!r}; vowels are {', '.join(VOWEL_KEYS)}")
     return Response(await run_in_threadpool(_target_wav, vowel, voice), media_type="audio/wav",
                     headers={"Cache-Control": "public, max-age=86400"})
