@@ -134,7 +134,7 @@ def one_of(value: Any, name: str, choices: Collection[Any]) -> Any:
             return value
     except TypeError:  # an unhashable value is in no set of names
         pass
-    raise InvalidInput(f"unknown {name} {value!r}; {name}s are {', '.join(map(str, choices))}")
+    raise InvalidInput(f"unknown {name} {value!r} (choose one of {', '.join(map(str, choices))})")
 
 
 def vowel(key: Any) -> str:

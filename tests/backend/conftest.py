@@ -19,3 +19,13 @@ def store_url(request, tmp_path):
     if request.param == "sqlite":
         return f"sqlite:///{tmp_path / 'data' / 'babbler.sqlite3'}"
     return request.getfixturevalue("postgres").new_database()
+
+
+@pytest.fixture(autouse=True)
+def _no_babbler_variables(monkeypatch):
+    """Server settings read ``BABBLER_*`` variables whenever they are made: the tests' come from the
+    tests alone, not from the shell that runs them."""
+    import os
+
+    for name in [name for name in os.environ if name.upper().startswith("BABBLER_")]:
+        monkeypatch.delenv(name)

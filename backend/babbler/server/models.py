@@ -9,7 +9,6 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 from babbler import learners, validation
 from babbler.errors import InvalidInput
 from babbler.brain.babbling import robot_learner
-from babbler.store.brain_file import check_name
 from babbler.mouth.voices import VOICE_NAMES
 from babbler.server.protocol import TeacherMode
 
@@ -22,7 +21,7 @@ class RobotCreate(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    name: str | None = Field(None, min_length=1, max_length=100,
+    name: str | None = Field(None, min_length=1, max_length=validation.MAX_NAME_CHARS,
                              description="unique on the server (case aside); omitted: a friendly free name")
     learner: str = Field("default", description="registry name of the per-context learner")
     voice: Voice = "child"
@@ -36,8 +35,7 @@ class RobotCreate(BaseModel):
         value = value.strip(" ")  # only spaces: any other blank is refused below, not silently dropped
         if not value:
             raise InvalidInput("the name must be printable text")
-        check_name(value, "the name")
-        return value
+        return validation.name_text(value, "the name")
 
     @field_validator("learner")
     @classmethod

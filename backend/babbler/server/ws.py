@@ -26,7 +26,7 @@ from functools import partial
 from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from pydantic import ValidationError
 
-from babbler.errors import BabblerError, Conflict
+from babbler.errors import BabblerError, Conflict, RateLimited, TooLarge
 from babbler.server.access import Access
 from babbler.server.board import SharedSnapshot
 from babbler.server.doorway import Doorway, Refusal
@@ -220,12 +220,12 @@ async def _admit(message: dict, peer: SocketPeer, gate: _Gate) -> bool:
             raise WebSocketDisconnect(CLOSE_POLICY)
         if gate.should_report():
             gate.metrics.limit("message_rate", f"{gate.who}: more than {gate.rate:g} messages per second")
-            peer.error("rate_limited", f"more than {gate.rate:g} messages per second: messages are being dropped")
+            peer.fail(RateLimited(f"more than {gate.rate:g} messages per second: messages are being dropped"))
         return False
     size = len(message["bytes"]) if message.get("bytes") is not None else len((message.get("text") or "").encode())
     if size > gate.max_bytes:
         gate.metrics.limit("message_size", f"{gate.who}: a message of {size} bytes, the limit is {gate.max_bytes}")
-        peer.error("too_large", f"a message of {size} bytes is over the limit of {gate.max_bytes} bytes")
+        peer.fail(TooLarge(f"a message of {size} bytes is over the limit of {gate.max_bytes} bytes"))
         return False
     return True
 
@@ -406,7 +406,7 @@ def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_sa
     if not budget.take(len(samples) / sample_rate):
         if gate.should_report():
             gate.metrics.limit("audio_rate", f"{gate.who}: more than {budget.rate:g} s of audio per second")
-            peer.error("rate_limited", f"more than {budget.rate:g} seconds of audio per second: audio is being dropped")
+            peer.fail(RateLimited(f"more than {budget.rate:g} seconds of audio per second: audio is being dropped"))
         return
     try:
         session.hear(samples, sample_rate, echo=utterance_id != 0)

@@ -19,7 +19,6 @@ import logging
 import secrets
 import socket
 import sys
-from dataclasses import replace
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -135,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
     settings = Settings.from_env(host=args.host, port=args.port, **database)
     token_from_env = settings.host_token is not None
     if settings.host_token is None:
-        settings = replace(settings, host_token=secrets.token_urlsafe(32))
+        settings = settings.model_copy(update={"host_token": secrets.token_urlsafe(32)})
     limit_malloc_arenas(settings.malloc_arenas)
     handler = logging.StreamHandler(sys.stderr)
     handler.setFormatter(logging.Formatter("%(levelname)s:     %(name)s: %(message)s"))

@@ -222,7 +222,7 @@ def _export_bytes(store: Store, robot_id: int) -> bytes:
                415: {"description": "the body is sent as another type than application/octet-stream"}, **_ACCESS_RESPONSES})
 async def import_robot(request: Request, store: StoreDep, hub: HubDep, settings: SettingsDep, access: AccessDep,
                        metrics: MetricsDep, _: HostAccess,
-                       name: str | None = Query(None, min_length=1, max_length=100)) -> RobotCreated:
+                       name: str | None = Query(None, min_length=1, max_length=validation.MAX_NAME_CHARS)) -> RobotCreated:
     """Create a robot from an uploaded brain file (raw body; host token), with a new token.
 
     Its name is ``?name=`` or the file's; a name another robot has is refused (409): a re-import
