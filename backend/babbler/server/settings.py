@@ -55,9 +55,7 @@ def _auto_flag(value: Any) -> bool | None:
             return None
         if lowered in _TRUE + _FALSE:
             return lowered in _TRUE
-        raise InvalidInput(f"{value!r} must be true, false or auto")
-    if value is not None and not isinstance(value, bool):
-        raise WrongType(f"must be true, false or None (auto), got {value!r}")
+        raise InvalidInput(f"must be true, false or auto, got {value!r}")
     return value
 
 
@@ -71,6 +69,7 @@ _AT_LEAST_ONE = ("max_message_bytes", "max_messages_per_second", "flood_disconne
                  "checkpoint_every", "max_robots", "max_connections", "max_connections_per_robot",
                  "max_brain_unpacked_bytes", "host_curve_points", "worker_threads", "max_waiting_sockets",
                  "max_waiting_per_address", "max_connections_per_address")
+_FLAGS = ("require_tokens", "open_creation")
 _CHOICES: dict[str, tuple[str, ...]] = {"pacing": PACINGS, "teacher": TEACHER_MODES, "durability": DURABILITIES}
 _SECONDS_BOUNDS: dict[str, tuple[float | None, float | None, bool]] = {
     # name: (low, high, low end open)
@@ -144,6 +143,10 @@ class Settings(BaseSettings):
     def __init__(self, **values: Any) -> None:
         if "db_path" in values:  # the argument is db_path, the variable BABBLER_DB (the field's alias) alone
             values[_DB_VARIABLE] = values.pop("db_path")
+        for name in _FLAGS:  # words are for variables; an argument is a bool or None
+            if not isinstance(values.get(name), (bool, type(None))):
+                raise SettingsError(f"{_variable(name)}: {name} must be True, False or None (auto), got "
+                                    f"{values[name]!r}")
         try:
             super().__init__(**values)
         except ValidationError as error:
@@ -240,18 +243,19 @@ def _variable(field: str) -> str:
 
 
 def _describe(error: ValidationError) -> str:
-    """One line per bad setting, each naming its variable; a secret's value is never shown."""
+    """One part per bad setting, each naming its variable; a secret's value is never shown."""
     lines = []
     for item in error.errors():
-        field = str(item["loc"][0]) if item["loc"] else ""
+        variable = str(item["loc"][0]) if item["loc"] else ""
+        field = "db_path" if variable == _DB_VARIABLE else variable
         cause = (item.get("ctx") or {}).get("error")
         if isinstance(cause, BabblerError):
-            reason = cause.message
+            reason = cause.message if cause.message.startswith(field) else f"{field} {cause.message}"
         elif field in ("host_token", "database_url"):
-            reason = item["msg"]
+            reason = f"{field}: {item['msg']}"
         else:
-            reason = f"{item['msg']}, got {item.get('input')!r}"
-        lines.append(f"{_variable(field)}: {reason}" if field else reason)
+            reason = f"{field}: {item['msg']} (got {item.get('input')!r})"
+        lines.append(f"{_variable(variable)}: {reason}" if variable else reason)
     return "; ".join(lines)
 
 
