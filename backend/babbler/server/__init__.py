@@ -3,6 +3,7 @@
 - :mod:`.app` — :func:`create_app`: lifespan (the store opens on start-up, every live robot is
   checkpointed and the store closed on shutdown), routers, security headers, the built page at ``/``;
 - :mod:`.settings` — :class:`Settings` (``BABBLER_*`` variables), limits included;
+- :mod:`.failures` — the error family's HTTP statuses, socket error codes and close codes (one table each);
 - :mod:`.access` — robot tokens (hashed), the host token, what a loopback server relaxes;
 - :mod:`.protocol` — the WebSocket protocol (pydantic models, binary audio frames, JSON Schema);
 - :mod:`.ws` — ``/ws/robots/{id}`` and ``/ws/host``: origin, room, hello, token, flood control,
