@@ -6,9 +6,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from babbler import learners
+from babbler import learners, validation
+from babbler.errors import InvalidInput
 from babbler.brain.babbling import robot_learner
-from babbler.store.brain_file import check_name
 from babbler.mouth.voices import VOICE_NAMES
 from babbler.server.protocol import TeacherMode
 
@@ -21,7 +21,7 @@ class RobotCreate(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    name: str | None = Field(None, min_length=1, max_length=100,
+    name: str | None = Field(None, min_length=1, max_length=validation.MAX_NAME_CHARS,
                              description="unique on the server (case aside); omitted: a friendly free name")
     learner: str = Field("default", description="registry name of the per-context learner")
     voice: Voice = "child"
@@ -34,15 +34,14 @@ class RobotCreate(BaseModel):
             return None
         value = value.strip(" ")  # only spaces: any other blank is refused below, not silently dropped
         if not value:
-            raise ValueError("the name must be printable text")
-        check_name(value, "the name")
-        return value
+            raise InvalidInput("the name must be printable text")
+        return validation.name_text(value, "the name")
 
     @field_validator("learner")
     @classmethod
     def _learner(cls, value: str) -> str:
         if not learners.is_known(value):
-            raise ValueError(f"unknown learner {value!r}; choose one of {', '.join(learners.names())}")
+            raise InvalidInput(f"unknown learner {value!r}; choose one of {', '.join(learners.names())}")
         return robot_learner(value)
 
 
@@ -151,7 +150,7 @@ class ClassCreate(BaseModel):
     @model_validator(mode="after")
     def _some(self) -> "ClassCreate":
         if not self.names and self.count == 0:
-            raise ValueError("a class needs names or a count of robots")
+            raise InvalidInput("a class needs names or a count of robots")
         return self
 
 
