@@ -18,13 +18,11 @@ import asyncio
 import json
 import os
 import secrets
-import signal
 import struct
 import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -32,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from babbler.bench._common import free_port, percentiles_ms
+from babbler.bench._common import free_port, percentiles_ms, request_json as _request, start_server, stop_server
 from babbler.server.metrics import rss_mb
 
 _HEADER = struct.Struct("<4sIII")
@@ -206,50 +204,13 @@ async def _client(url: str, client: _Client, stop_at: float, drain_until: float)
         await ws.close()
 
 
-def _request(url: str, method: str = "GET", body: Any = None, token: str | None = None) -> Any:
-    headers = {"Content-Type": "application/json"}
-    if token:
-        headers["Authorization"] = f"Bearer {token}"
-    data = None if body is None else json.dumps(body).encode()
-    request = urllib.request.Request(url, method=method, headers=headers, data=data)
-    with urllib.request.urlopen(request, timeout=30) as response:
-        return json.loads(response.read())
-
-
 def _start_server(folder: Path, port: int, host_token: str, db: str, name: str = "server",
                   profile_to: Path | None = None) -> tuple[subprocess.Popen, Path]:
-    log = folder / f"{name}.log"
-    env = {**os.environ, "BABBLER_HOST_TOKEN": host_token, "BABBLER_REQUIRE_TOKENS": "true",
-           "BABBLER_FRONTEND_DIST": str(folder / "no-page"), "PYTHONUNBUFFERED": "1"}
+    env = {"BABBLER_HOST_TOKEN": host_token, "BABBLER_REQUIRE_TOKENS": "true",
+           "BABBLER_FRONTEND_DIST": str(folder / "no-page")}
     if profile_to is not None:
         env["BABBLER_PROFILE_TO"] = str(profile_to)
-    with log.open("wb") as out:
-        process = subprocess.Popen([sys.executable, "-m", "babbler", "serve", "--host", "127.0.0.1", "--port",
-                                    str(port), "--db", db],
-                                   stdout=out, stderr=subprocess.STDOUT, env=env)
-    base = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        if process.poll() is not None:
-            raise RuntimeError(f"the server exited with code {process.returncode}:\n{log.read_text()[-2000:]}")
-        try:
-            _request(f"{base}/api/health")
-            return process, log
-        except OSError:
-            if time.monotonic() > deadline:
-                process.kill()
-                raise RuntimeError("the server did not answer within 60 s") from None
-            time.sleep(0.1)
-
-
-def _stop_server(process: subprocess.Popen) -> None:
-    if process.poll() is None:
-        process.send_signal(signal.SIGTERM)
-        try:
-            process.wait(30)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(10)
+    return start_server(folder, port, db, env, name)
 
 
 def _memory(samples: list[tuple[float, float]], memory_warmup: float) -> dict[str, Any]:
@@ -381,7 +342,7 @@ def measure(clients: int = 30, seconds: float = 60.0, warmup: float | None = Non
             port = free_port()
             process, log = _start_server(Path(folder), port, host_token, db, f"server{k}",
                                          None if profile is None else Path(f"{profile}.{k}"))
-            cleanup.callback(_stop_server, process)
+            cleanup.callback(stop_server, process)
             servers.append((f"http://127.0.0.1:{port}", process.pid))
             logs.append(log)
         base = servers[0][0]
