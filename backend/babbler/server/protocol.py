@@ -143,8 +143,9 @@ class TickState(_Message):
     """Sent once per tick.
 
     ``pca`` is the action's position in the robot's 2-D PCA of its actions so far (None
-    until two distinct actions exist); ``target_pca`` the synthetic teacher's target in the
-    same coordinates. ``distance`` is the distance to the target in the unit HL box, known
+    until two distinct actions exist; refits keep old points where they were drawn,
+    :class:`~babbler.server.live.views.ActionPCA`); ``target_pca`` the synthetic teacher's target
+    and ``vowel_pca`` every core vowel's target in the same coordinates. ``distance`` is the distance to the target in the unit HL box, known
     only under a synthetic teacher; ``estimate_distance`` the same for the context's learner's
     best action after this tick (what it would say if asked now: a bisection learner's cut
     moves cross the target, so ``distance`` zigzags while this falls). ``formants`` are the
@@ -163,6 +164,8 @@ class TickState(_Message):
     hl: dict[str, float] | None = None
     pca: list[float] | None = None
     target_pca: list[float] | None = None
+    vowel_pca: dict[str, list[float]] | None = Field(None, description=(
+        "each core vowel's target action (in the robot's voice) in the PCA coordinates of pca"))
     target: Vowel | None = None
     distance: float | None = None
     estimate_distance: float | None = None

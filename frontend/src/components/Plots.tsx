@@ -1,6 +1,6 @@
-import { useEffect, useState } from 'react';
+import { useEffect, useId, useState } from 'react';
 import { fetchPbTokens, vowelTable, type PbToken, type VowelTable } from '../api/rest';
-import { convergenceFigure, pcaFigure, spectrumFigure, vowelChartFigure } from '../plots/figures';
+import { convergenceFigure, pcaContexts, pcaFigure, spectrumFigure, vowelChartFigure } from '../plots/figures';
 import type { TeachingSeries } from '../plots/series';
 import { LivePlot } from './LivePlot';
 
@@ -53,7 +53,7 @@ export function Plots({ series, version, voice, active }: Props) {
 
   return (
     <section className="plots" aria-label="Live charts">
-      <LivePlot id="plot-pca" label="The robot's actions per context in PCA space" version={version} load={load} build={() => pcaFigure(series)} />
+      <PcaPlot series={series} version={version} load={load} />
       <LivePlot id="plot-convergence" label="What the robot said: distance to the target in Bark, or the reward balance" version={version} load={load} extend build={() => convergenceFigure(series)} />
       <LivePlot id="plot-spectrum" label="Spectrum of the last utterance with its formants" version={version} load={load} build={() => spectrumFigure(series)} />
       <LivePlot
@@ -69,5 +69,43 @@ export function Plots({ series, version, voice, active }: Props) {
         </p>
       )}
     </section>
+  );
+}
+
+/**
+ * The PCA trajectories with a "Show" choice: every context, or one alone (a context the robot
+ * forgot stays chosen and says so). A native select: labelled, and keyboard-operable as it is.
+ */
+function PcaPlot({ series, version, load }: { series: TeachingSeries; version: number; load: boolean }) {
+  const id = useId();
+  const [only, setOnly] = useState<number | null>(null);
+  const contexts = pcaContexts(series);
+  void version; // the choices follow the series
+  return (
+    <div className="pca-plot">
+      <div className="field plot-control">
+        <label htmlFor={`${id}-show`}>Show</label>
+        <select
+          id={`${id}-show`}
+          value={only ?? ''}
+          onChange={(e) => setOnly(e.target.value === '' ? null : Number(e.target.value))}
+          data-testid="pca-context"
+        >
+          <option value="">every context</option>
+          {contexts.map((c) => (
+            <option key={c.contextId} value={c.contextId}>
+              context {c.contextId} alone{c.vowel === null ? '' : ` (/${c.vowel}/)`}
+            </option>
+          ))}
+        </select>
+      </div>
+      <LivePlot
+        id="plot-pca"
+        label={only === null ? "The robot's actions per context in PCA space" : `The robot's actions in context ${only}, in PCA space`}
+        version={`${version}-${only ?? 'all'}`}
+        load={load}
+        build={() => pcaFigure(series, only)}
+      />
+    </div>
   );
 }

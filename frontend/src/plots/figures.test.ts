@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import type { PbToken, VowelTable } from '../api/rest';
 import type { TickState } from '../protocol/messages';
-import { convergenceFigure, fading, pcaFigure, planConvergenceUpdate, spectrumFigure, spectrumFrequencies, vowelChartFigure, vowelColor } from './figures';
+import { convergenceFigure, fading, pcaContexts, pcaFigure, planConvergenceUpdate, spectrumFigure, spectrumFrequencies, vowelChartFigure, vowelColor } from './figures';
 import { TeachingSeries } from './series';
 
 function tick(n: number, more: Partial<TickState> = {}): TickState {
@@ -17,6 +17,7 @@ function tick(n: number, more: Partial<TickState> = {}): TickState {
     hl: null,
     pca: [n, -n],
     target_pca: null,
+    vowel_pca: null,
     target: null,
     distance: null,
     estimate_distance: null,
@@ -76,8 +77,37 @@ describe('figures', () => {
     expect(byUid(f, 'ctx-1').x).toEqual([1, 2]);
     expect(byUid(f, 'ctx-4').x).toEqual([3]);
     expect(byUid(f, 'current')).toMatchObject({ x: [3], y: [-3] });
-    expect(byUid(f, 'target-1')).toMatchObject({ x: [5], y: [5], text: ['/e/'] });
+    expect(byUid(f, 'target-e')).toMatchObject({ x: [5], y: [5], text: ['/e/'] });
     expect(f.layout.title).toEqual(expect.objectContaining({ text: expect.any(String) }));
+  });
+
+  it("PCA: coloured by the vowel each context learns (the person's too), its target from vowel_pca, older points fading", () => {
+    const s = new TeachingSeries();
+    const vowels = { a: [4, 0], i: [-4, 1], e: [0, 0], ae: [1, 1], u: [2, -3] };
+    s.push(tick(1, { vowel_pca: vowels }), 'i'); // the person teaches /i/
+    s.push(tick(2, { context_id: 2, vowel_pca: vowels }), null); // nothing said: no vowel, no target
+    s.push(tick(3, { vowel_pca: { ...vowels, i: [-5, 1] } }), 'i');
+    const f = pcaFigure(s);
+    const ctx = byUid(f, 'ctx-1') as Trace & { line: { color: string }; marker: { opacity: number[] } };
+    expect(ctx.name).toBe('context 1 (/i/)');
+    expect(ctx.line.color).toBe(vowelColor('i'));
+    expect(ctx.marker.opacity[0]).toBeLessThan(ctx.marker.opacity[1]);
+    expect(byUid(f, 'target-i')).toMatchObject({ x: [-5], y: [1] }); // the latest coordinates
+    expect(traces(f).filter((t) => t.uid.startsWith('target-')).map((t) => t.uid)).toEqual(['target-i']);
+    expect(byUid(f, 'ctx-2').name).toBe('context 2');
+  });
+
+  it('PCA: one context shown alone, with its target; the current utterance only when it is in it', () => {
+    const s = new TeachingSeries();
+    s.push(tick(1, { target: 'a', target_pca: [3, 3] }));
+    s.push(tick(2, { context_id: 2, target: 'u', target_pca: [1, 1] }));
+    expect(pcaContexts(s)).toEqual([{ contextId: 1, vowel: 'a' }, { contextId: 2, vowel: 'u' }]);
+    const alone = pcaFigure(s, 1);
+    expect(traces(alone).map((t) => t.uid)).toEqual(['ctx-1', 'target-a', 'current']);
+    expect(byUid(alone, 'current').x).toEqual([]); // the current utterance is context 2's
+    expect((alone.layout.title as { text: string }).text).toBe('Context 1 in PCA space');
+    expect(byUid(pcaFigure(s, 2), 'current')).toMatchObject({ x: [2], y: [-2] });
+    expect((pcaFigure(s, 9).layout.annotations as { text: string }[])[0].text).toBe('context 9 has said nothing yet');
   });
 
   it('convergence: distance per vowel under a synthetic teacher, else the reward balance', () => {

@@ -2,7 +2,7 @@
  * The four live figures as plain plotly data + layout (pure functions: vitest checks them, the
  * components hand them to Plotly.react / extendTraces).
  *
- *   pcaFigure          the robot's actions per context in its 2-D PCA, current action and targets (Fig. 6.6)
+ *   pcaFigure          the robot's actions per context in its 2-D PCA, current utterance and targets (Fig. 6.6)
  *   convergenceFigure  distance to the target per vowel over ticks (Fig. 6.3/6.4), or the reward balance
  *   spectrumFigure     the last utterance's log spectrum, 0–5512 Hz, with F1–F3 marked
  *   vowelChartFigure   F1–F2 chart, phonetic orientation (F2 → left, F1 ↓), Peterson & Barney
@@ -89,14 +89,29 @@ export function fading(n: number): number[] {
   return Array.from({ length: n }, (_, i) => (n <= 1 ? 1 : 0.15 + (0.85 * i) / (n - 1)));
 }
 
-export function pcaFigure(series: TeachingSeries): Figure {
+/** The vowel context `cid` is learning: its utterances' aim, else the synthetic teacher's target; null if none said. */
+function vowelOf(series: TeachingSeries, cid: number): string | null {
+  return series.contextVowel.get(cid) ?? series.targets.get(cid)?.vowel ?? null;
+}
+
+/** The contexts the PCA chart can show alone, in order, with the vowel each is learning. */
+export function pcaContexts(series: TeachingSeries): { contextId: number; vowel: string | null }[] {
+  return [...series.pca.keys()].sort((a, b) => a - b).map((contextId) => ({ contextId, vowel: vowelOf(series, contextId) }));
+}
+
+/**
+ * The PCA chart a classroom watches: one trajectory per context (or `only` that one), coloured by
+ * the vowel it is learning, older points fading; each of those vowels' targets marked; the
+ * current utterance ringed.
+ */
+export function pcaFigure(series: TeachingSeries, only: number | null = null): Figure {
   const data: Data[] = [];
-  const ids = [...series.pca.keys()].sort((a, b) => a - b);
-  for (const cid of ids) {
+  const shown = pcaContexts(series).filter((c) => only === null || c.contextId === only);
+  const cur = series.current !== null && shown.some((c) => c.contextId === series.current?.contextId) ? series.current : null;
+  for (const { contextId: cid, vowel } of shown) {
     const xy = series.pca.get(cid)!;
-    // Coloured by the vowel the context learns (when a teacher says it), older points fading.
-    const vowel = series.targets.get(cid)?.vowel ?? null;
     const color = vowel === null ? contextColor(cid) : vowelColor(vowel);
+    const now = cur?.contextId === cid;
     data.push({
       type: 'scatter',
       mode: 'lines+markers',
@@ -104,43 +119,45 @@ export function pcaFigure(series: TeachingSeries): Figure {
       name: `context ${cid}${vowel === null ? '' : ` (/${vowel}/)`}`,
       x: [...xy.x],
       y: [...xy.y],
-      line: { color, width: 2 },
+      line: { color, width: now ? 3 : 2 },
       marker: { color, size: 8, opacity: fading(xy.x.length) },
-      opacity: series.current?.contextId === cid ? 1 : 0.6,
+      opacity: now || only !== null ? 1 : 0.6,
     } as Data);
   }
-  for (const [cid, t] of [...series.targets.entries()].sort((a, b) => a[0] - b[0])) {
+  const vowels = [...new Set(shown.map((c) => c.vowel).filter((v): v is string => v !== null))].sort();
+  for (const vowel of vowels) {
+    const t = series.targetOf(vowel);
+    if (t === null) continue;
+    const color = vowelColor(vowel);
     data.push({
       type: 'scatter',
       mode: 'text+markers',
-      uid: `target-${cid}`,
-      name: `target${t.vowel ? ` /${t.vowel}/` : ''} (context ${cid})`,
+      uid: `target-${vowel}`,
+      name: `/${vowel}/ target`,
       x: [t.x],
       y: [t.y],
-      text: [t.vowel ? `/${t.vowel}/` : 'target'],
+      text: [`/${vowel}/`],
       textposition: 'top center',
-      textfont: { size: 18, color: t.vowel ? vowelColor(t.vowel) : contextColor(cid) },
-      marker: { symbol: 'x-thin-open', size: 24, color: t.vowel ? vowelColor(t.vowel) : contextColor(cid), line: { width: 4, color: t.vowel ? vowelColor(t.vowel) : contextColor(cid) } },
+      textfont: { size: 20, color },
+      marker: { symbol: 'x-thin-open', size: 26, color, line: { width: 4, color } },
       showlegend: false,
     } as Data);
   }
-  const cur = series.current;
   data.push({
     type: 'scatter',
     mode: 'markers',
     uid: 'current',
-    name: 'current action',
+    name: 'current utterance',
     x: cur ? [cur.x] : [],
     y: cur ? [cur.y] : [],
-    marker: { symbol: 'circle-open', size: 24, color: COLORS.current, line: { width: 4, color: COLORS.current } },
+    marker: { symbol: 'circle-open', size: 26, color: COLORS.current, line: { width: 4, color: COLORS.current } },
   } as Data);
+  const empty = only === null ? 'waiting for the robot’s first actions…' : `context ${only} has said nothing yet`;
   return {
     data,
-    layout: layout('Actions in PCA space (per context)', axis('PC 1'), axis('PC 2'), 'pca', {
+    layout: layout(only === null ? 'Actions in PCA space (per context)' : `Context ${only} in PCA space`, axis('PC 1'), axis('PC 2'), `pca-${only ?? 'all'}`, {
       annotations:
-        ids.length === 0
-          ? [{ text: 'waiting for the robot’s first actions…', showarrow: false, xref: 'paper', yref: 'paper', x: 0.5, y: 0.5, font: { size: 18 } }]
-          : [],
+        shown.length === 0 ? [{ text: empty, showarrow: false, xref: 'paper', yref: 'paper', x: 0.5, y: 0.5, font: { size: 18 } }] : [],
     } as Partial<Layout>),
   };
 }

@@ -2,9 +2,10 @@
  * What the live plots show, accumulated from the robot's tick states (pure data, no plotly).
  *
  * - PCA trajectory (thesis Fig. 6.6, right): per context, the positions `TickState.pca` of the
- *   actions uttered in it, in order; the current action; the synthetic teacher's target
- *   (`target_pca`) per context. The robot recomputes its PCA as it goes, so older points were
- *   placed in the basis of their own tick.
+ *   actions uttered in it, in order; the current action; the vowel each context is learning (the
+ *   synthetic teacher's target, or the vowel the person says they teach) and where each vowel's
+ *   target lies (`vowel_pca`, else the synthetic teacher's `target_pca`). The robot refits its PCA
+ *   as it goes, aligned so that the points already drawn stay where they are (views.ActionPCA).
  * - Convergence (Fig. 6.3 / 6.4): per target vowel, how far (Bark) what the robot *said* was from
  *   it (`vowel_bark[target]`), and `TickState.distance` (unit HL box) with the learner's estimate
  *   (synthetic teacher); the running reward balance (good − bad) over ticks (any teacher).
@@ -42,6 +43,10 @@ export class TeachingSeries {
   pca = new Map<number, XY>();
   current: { contextId: number; x: number; y: number } | null = null;
   targets = new Map<number, { x: number; y: number; vowel: string | null }>();
+  /** Per context, the vowel its latest utterance was aimed at. */
+  contextVowel = new Map<number, string>();
+  /** Every core vowel's target in the latest PCA coordinates (null until the server sends them). */
+  vowelTargets: Record<string, number[]> | null = null;
   distance = new Map<string, Series2>();
   /** Per key as `distance`: the learner's best action's distance after each judged tick. */
   estimate = new Map<string, Series2>();
@@ -90,6 +95,8 @@ export class TeachingSeries {
     this.pca.clear();
     this.current = null;
     this.targets.clear();
+    this.contextVowel.clear();
+    this.vowelTargets = null;
     this.distance.clear();
     this.estimate.clear();
     this.bark.clear();
@@ -99,7 +106,16 @@ export class TeachingSeries {
     this.version += 1;
   }
 
-  push(s: TickState): void {
+  /** Where `vowel`'s target is drawn (the latest coordinates), or null when unknown. */
+  targetOf(vowel: string): { x: number; y: number } | null {
+    const xy = this.vowelTargets?.[vowel];
+    if (xy !== undefined && xy.length >= 2) return { x: xy[0], y: xy[1] };
+    const synthetic = [...this.targets.values()].find((t) => t.vowel === vowel);
+    return synthetic === undefined ? null : { x: synthetic.x, y: synthetic.y };
+  }
+
+  /** One tick's state; `aim` is the vowel its utterance was aimed at (default: the synthetic teacher's target). */
+  push(s: TickState, aim: string | null = s.target): void {
     if (this.lastTick !== null && s.tick <= this.lastTick) {
       // the same tick again (a resend after reconnecting) or an older one: keep the log in order
       if (s.tick === this.lastTick) return;
@@ -115,6 +131,7 @@ export class TeachingSeries {
         this.push2(TeachingSeries.entry(this.pca, cid, () => ({ x: [], y: [] })), s.pca[0], s.pca[1]);
         this.current = { contextId: cid, x: s.pca[0], y: s.pca[1] };
       }
+      if (cid !== null && aim !== null) this.contextVowel.set(cid, aim);
       this.last = {
         tick: s.tick,
         utteranceId: s.utterance_id,
@@ -128,6 +145,7 @@ export class TeachingSeries {
         if (this.recentFormants.length > 12) this.recentFormants.shift();
       }
     }
+    if (s.vowel_pca !== null) this.vowelTargets = s.vowel_pca;
     if (cid !== null && s.target_pca !== null && s.target_pca.length >= 2) {
       this.targets.set(cid, { x: s.target_pca[0], y: s.target_pca[1], vowel: s.target });
     }

@@ -232,6 +232,7 @@ export const MESSAGES = {
       hl: { kind: 'map', values: { kind: 'number' }, nullable: true, default: null },
       pca: NUMBERS,
       target_pca: NUMBERS,
+      vowel_pca: { kind: 'map', values: { kind: 'array', items: { kind: 'number' } }, nullable: true, default: null },
       target: { kind: 'enum', values: VOWELS, nullable: true, default: null },
       distance: { kind: 'number', nullable: true, default: null },
       estimate_distance: { kind: 'number', nullable: true, default: null },

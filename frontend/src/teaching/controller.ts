@@ -353,7 +353,9 @@ export class TeachingController {
         at: performance.now(),
       });
     }
-    this.series.push(s);
+    // What it was aimed at: the synthetic teacher's target, else the vowel the person teaches.
+    const aim = s.target ?? (this.snap.session?.teacher === 'human' ? this.snap.teachingVowel : null);
+    this.series.push(s, aim);
     const spoke = this.lastMicSentAt !== null && performance.now() - this.lastMicSentAt < VOICE_HEARD_MS;
     if (spoke && s.context_id !== null) {
       const landing: VoiceContext = { tick: s.tick, contextId: s.context_id, isNew: s.is_new_context, tag: this.snap.teachingVowel };
@@ -365,8 +367,7 @@ export class TeachingController {
     if (s.utterance_id !== null && s.nearest_vowel !== null) {
       this.heard.set(s.utterance_id, s);
       if (this.heard.size > 200) this.heard.delete(this.heard.keys().next().value as number);
-      // What it was aimed at: the synthetic teacher's target, else the vowel the person teaches.
-      this.progress.add(s.target ?? (this.snap.session?.teacher === 'human' ? this.snap.teachingVowel : null), s);
+      this.progress.add(aim, s);
     }
     this.set({ lastState: s, seriesVersion: this.series.version });
   }

@@ -43,13 +43,49 @@ def test_pca_needs_two_distinct_actions_then_keeps_its_orientation() -> None:
     for point in points[:20]:
         pca.add(point)
     before = np.array([pca.project(p) for p in points[:5]])
-    assert np.allclose(pca.project(pca.mean), [0.0, 0.0])
+    assert np.allclose(pca.project(pca.mean), pca.offset, atol=1e-5)
     for point in points[20:]:
         pca.add(point)
     after = np.array([pca.project(p) for p in points[:5]])
     assert np.all(np.sign(before[:, 0]) == np.sign(after[:, 0]))  # refreshed, not mirrored
     spread = np.array([pca.project(p) for p in points]).var(axis=0)
     assert spread[0] > spread[1]  # the first component is the widest direction
+
+
+def _drawn(pca: ActionPCA, points: np.ndarray) -> np.ndarray:
+    return np.array([pca.project(p) for p in points])
+
+
+def test_pca_refits_keep_old_points_where_they_were_drawn() -> None:
+    """Actions whose two widest directions trade places (the order of the components swaps) and turn:
+    between refits the points already drawn move by under 2 % of the picture's size (RMS), where a bare
+    refit (the components as the SVD gives them, signs aligned) jumps by over a tenth of it."""
+    rng = np.random.default_rng(7)
+    widths = np.concatenate([np.linspace([1.0, 0.3], [0.3, 1.0], 240), np.full((240, 8), 0.05)], axis=1)
+    angle = np.linspace(0.0, 0.6, 240)
+    points = rng.standard_normal((240, 10)) * widths
+    points[:, 0], points[:, 2] = (np.cos(angle) * points[:, 0] - np.sin(angle) * points[:, 2],
+                                  np.sin(angle) * points[:, 0] + np.cos(angle) * points[:, 2])
+    points = 0.5 + 0.1 * points
+    pca = ActionPCA(refresh_every=5)
+    moves, bare_moves, bare = [], [], None
+    for n in range(1, points.shape[0] + 1):
+        basis, before = pca.basis, _drawn(pca, points[: n - 1]) if n > 20 else None
+        pca.add(points[n - 1])
+        if before is None or pca.basis is basis:  # no refit on this action
+            continue
+        after = _drawn(pca, points[: n - 1])
+        size = np.sqrt(np.mean(np.sum((after - after.mean(axis=0)) ** 2, axis=1)))
+        moves.append(np.sqrt(np.mean(np.sum((after - before) ** 2, axis=1))) / size)
+        centred = points[:n] - points[:n].mean(axis=0)
+        vt = np.linalg.svd(centred, full_matrices=False)[2][:2]
+        if bare is not None:
+            vt = vt * np.sign(np.sum(vt * bare[0], axis=1))[:, None]
+            bare_moves.append(np.sqrt(np.mean(np.sum((centred[:-1] @ (vt - bare[0]).T) ** 2, axis=1))) / size)
+        bare = (vt,)
+    assert len(moves) > 40
+    assert max(moves) < 0.02, max(moves)
+    assert max(bare_moves) > 0.1, "the data set makes a bare refit jump (the components swap)"
 
 
 def test_microphone_keeps_the_last_voiced_second() -> None:

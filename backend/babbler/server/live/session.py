@@ -29,6 +29,7 @@ import numpy as np
 from babbler.brain.brain import RewardOutcome, TickResult
 from babbler.brain.clock import RealClock
 from babbler.brain.progress import Progress
+from babbler.mouth.vowels import CORE_VOWELS
 from babbler.perceived_vowel import nearest_vowel
 from babbler.brain.session import Pacing, TeachingSession
 from babbler.server.live.replay import restore_brain
@@ -107,6 +108,8 @@ class LiveSession:
         self.peers: set[Peer] = set()
         self.latencies: deque[float] = deque(maxlen=LATENCIES_KEPT)  # reward received -> next utterance sent (s)
         self.pca = ActionPCA()
+        body = loop.brain.body
+        self._vowel_targets = {vowel: body.target_action(vowel) for vowel in CORE_VOWELS}  # marked on the PCA plot
         self.progress = Progress(settings.host_curve_points)
         self.orphaned_undo: list[tuple[int, int, str]] = []  # the last page's undoable rewards, for its return
         self.clock = RealClock.for_robot(loop.latest)
@@ -428,6 +431,8 @@ class LiveSession:
             hl=None if tick.hl is None else {k: round(float(v), 4) for k, v in tick.hl.items()},
             pca=self.pca.project(action),
             target_pca=self.pca.project(view["target_action"]),
+            vowel_pca=None if self.pca.basis is None else {
+                vowel: self.pca.project(target) for vowel, target in self._vowel_targets.items()},
             target=view["target"],
             distance=None if judgement is None else round(judgement.hl_distance, 6),
             estimate_distance=None if estimate is None else round(estimate, 6),

@@ -52,11 +52,16 @@ def utterance_formants(audio: np.ndarray, sample_rate: int) -> list[float | None
 
 
 class ActionPCA:
-    """A running 2-D PCA of the robot's actions (unit-box coordinates).
+    """A running 2-D PCA of the robot's actions (unit-box coordinates) whose picture stays still.
 
-    The basis is recomputed (SVD of the centred actions kept, at most ``capacity``) every
-    ``refresh_every`` added actions; each new basis vector's sign is chosen to agree with
-    the previous one, so points do not mirror across the plot when the basis is refreshed.
+    The plane is refitted (SVD of the centred actions kept, at most ``capacity``) every
+    ``refresh_every`` added actions. A bare refit may flip an axis, swap the two when their
+    variances cross, or turn the plane, and the page keeps each point where it was first drawn;
+    so each new basis is rotated (or reflected) within its plane, and shifted, to put the points
+    kept as close as they can be to where the previous projection had them: the orthogonal
+    Procrustes problem (Schönemann 1966, "A generalized solution of the orthogonal Procrustes
+    problem", Psychometrika 31(1), 1-10). The two axes then span the top two components but are
+    not ordered by variance, and the origin is where the alignment put it.
 
     Args:
         refresh_every: actions added between recomputations (>= 1).
@@ -75,7 +80,8 @@ class ActionPCA:
         self._count = 0
         self._since_refresh = 0
         self.mean: np.ndarray | None = None
-        self.basis: np.ndarray | None = None  # (2, dim)
+        self.basis: np.ndarray | None = None  # (2, dim), orthonormal rows
+        self.offset = np.zeros(2)  # where ``mean`` is drawn
 
     def __len__(self) -> int:
         return self._count
@@ -114,17 +120,22 @@ class ActionPCA:
         _, _, vt = np.linalg.svd(centred, full_matrices=False)
         basis = np.zeros((2, points.shape[1]))
         basis[: min(2, vt.shape[0])] = vt[:2]
-        if self.basis is not None:
-            for k in range(2):
-                if float(basis[k] @ self.basis[k]) < 0:
-                    basis[k] = -basis[k]
-        self.mean, self.basis = mean, basis
+        offset = np.zeros(2)
+        if self.basis is not None and self.mean is not None:
+            drawn = (points - self.mean) @ self.basis.T + self.offset  # (n, 2): where they are on the page
+            fresh = centred @ basis.T  # (n, 2), centred
+            # Schönemann (1966): the orthogonal R minimising ||fresh R - (drawn - mean drawn)|| is U V^T
+            # for the SVD U S V^T of fresh^T (drawn - mean drawn); the shift is the drawn points' mean.
+            u, _, wt = np.linalg.svd(fresh.T @ (drawn - drawn.mean(axis=0)))
+            basis = (u @ wt).T @ basis
+            offset = drawn.mean(axis=0)
+        self.mean, self.basis, self.offset = mean, basis, offset
 
     def project(self, action: np.ndarray | None) -> list[float] | None:
         """[pc1, pc2] of ``action`` (dim,), or None without a basis (or without an action)."""
         if action is None or self.basis is None or self.mean is None:
             return None
-        coordinates = self.basis @ (np.asarray(action, dtype=np.float64) - self.mean)
+        coordinates = self.basis @ (np.asarray(action, dtype=np.float64) - self.mean) + self.offset
         return [round(float(c), 5) for c in coordinates]
 
 
