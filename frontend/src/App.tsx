@@ -1,7 +1,7 @@
 import { useCallback, useEffect, useState, useSyncExternalStore } from 'react';
 import { ApiError, createRobot, getRobot, listRobots, robotListError, type Robot } from './api/rest';
 import { lastRobot } from './teaching/lastrobot';
-import { AccessNotice } from './components/AccessNotice';
+import { AccessNotice, HostViewLink, useAccess } from './components/AccessNotice';
 import { Gallery } from './components/Gallery';
 import { Plots } from './components/Plots';
 import { ProgressStrip } from './components/ProgressStrip';
@@ -15,7 +15,6 @@ import { TeachPanel } from './components/TeachPanel';
 import { TeachingController } from './teaching/controller';
 import { robotFromUrl } from './diagnostics';
 import { keyAction, SHORTCUT_LABELS } from './teaching/keyboard';
-import { HOST_VIEW_PATH } from './view';
 
 export function App() {
   const [controller] = useState(() => new TeachingController());
@@ -24,6 +23,7 @@ export function App() {
   const [selectedId, setSelectedId] = useState<number | null>(null);
   const [loadError, setLoadError] = useState<string | null>(null);
   const vowels = useVowels();
+  const access = useAccess();
   const [robotProblem, setRobotProblem] = useState<string | null>(null);
 
   const refresh = useCallback(async () => {
@@ -130,13 +130,11 @@ export function App() {
       <header className="header">
         <h1>Babbler</h1>
         <StatusLine />
-        <a className="button-link header-link" href={HOST_VIEW_PATH} data-testid="host-view-link">
-          Host view
-        </a>
+        <HostViewLink access={access} robotId={selectedId ?? robotFromUrl()} />
         <SessionStatus snap={snap} />
       </header>
       <main className="main">
-        <AccessNotice />
+        <AccessNotice access={access} />
         {robotProblem && (
           <p className="card access-notice error" role="alert" data-testid="robot-problem">
             {robotProblem}

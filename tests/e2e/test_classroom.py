@@ -1,5 +1,6 @@
 """A classroom on a strict server: the host makes a class in one step and prints its join links;
-a student's robot survives a reload and a browser restart; a replaced link says so."""
+a student's robot survives a reload and a browser restart, and a student is never offered the host view; a
+replaced link says so."""
 
 from __future__ import annotations
 
@@ -33,18 +34,27 @@ def test_a_class_in_one_step_printable_links_and_robots_that_survive(browser: Br
         host.screenshot(path=str(SCREENSHOTS / "class-links-print.png"), full_page=True)
         host.emulate_media(media="screen")
 
-        # Ana opens her link on a phone: her robot; a reload and a browser restart keep it.
+        # The host's teaching page offers the host view (the tab keeps the host token).
+        host.get_by_test_id("teaching-link").click()
+        expect(host.get_by_test_id("host-view-link")).to_be_visible()
+        host.get_by_test_id("host-view-link").click()
+
+        # Ana opens her link on a phone: her robot; a reload and a browser restart keep it. She is
+        # never offered the host view (once the page knows the server's access mode).
+        def open_as_student(url: str) -> None:
+            with student.expect_response(lambda r: r.url.endswith("/api/access")):
+                student.goto(url) if url else student.reload()
+            expect(student.locator(".robot-name")).to_have_text("Ana")
+            expect(student.get_by_test_id("host-view-link")).to_have_count(0)
+
         student = student_context.new_page()
-        student.goto(links[0])
-        expect(student.locator(".robot-name")).to_have_text("Ana")
-        student.reload()
-        expect(student.locator(".robot-name")).to_have_text("Ana")
+        open_as_student(links[0])
+        open_as_student("")
         saved = student_context.storage_state()  # what survives a restart: localStorage, not sessionStorage
         student_context.close()
         student_context = browser.new_context(viewport={"width": 390, "height": 844}, storage_state=saved)
         student = student_context.new_page()
-        student.goto(f"{strict_server.url}/")
-        expect(student.locator(".robot-name")).to_have_text("Ana")
+        open_as_student(f"{strict_server.url}/")
         student.get_by_test_id("start").click()
         expect(student.get_by_test_id("conn-state")).to_have_text("connected", timeout=30_000)
 

@@ -83,11 +83,13 @@ export class Tokens {
 
   /** What to present for robot `robotId` (or for no robot in particular). */
   tokenFor(robotId?: number | null): string | null {
-    if (robotId !== undefined && robotId !== null) {
-      const own = safe(() => this.env.local?.getItem(this.prefix + robotId) ?? null) ?? null;
-      if (own) return own;
-    }
-    return this.page;
+    const own = robotId === undefined || robotId === null ? null : this.ownToken(robotId);
+    return own ?? this.page;
+  }
+
+  /** Robot `robotId`'s own kept token (from its join link, or from creating it here), or null. */
+  ownToken(robotId: number): string | null {
+    return safe(() => this.env.local?.getItem(this.prefix + robotId) ?? null) || null;
   }
 
   /** Keep a robot's token (from the answer that created or imported it). */

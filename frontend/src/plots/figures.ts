@@ -139,6 +139,7 @@ export function pcaFigure(series: TeachingSeries, only: number | null = null): F
       text: [`/${vowel}/`],
       textposition: 'top center',
       textfont: { size: 20, color },
+      cliponaxis: false, // the label of a target at the plot's edge stays whole
       marker: { symbol: 'x-thin-open', size: 26, color, line: { width: 4, color } },
       showlegend: false,
     } as Data);

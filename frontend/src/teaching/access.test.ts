@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { accessProblem } from './access';
+import { accessProblem, offersHostView } from './access';
 
 const strict = { tokensRequired: true, openCreation: true };
 
@@ -18,5 +18,20 @@ describe('accessProblem', () => {
     expect(accessProblem({ tokensRequired: true, openCreation: false }, null, null, null)).toBe(
       'This server requires an access token, and this page has none. Open Babbler from the join link your teacher gave you (it looks like /?robot=3&token=…).',
     );
+  });
+});
+
+describe('offersHostView', () => {
+  it('offers the host view where tokens are optional, and to a page with a token that opens no robot of its own', () => {
+    expect(offersHostView({ tokensRequired: false, openCreation: true }, null, null)).toBe(true);
+    expect(offersHostView(strict, 'host-token', null)).toBe(true);
+    expect(offersHostView(strict, 'host-token', 'another-robot-token')).toBe(true);
+  });
+
+  it('hides it from a student (a join link, a reload, a browser restart) and until the access mode is known', () => {
+    expect(offersHostView(strict, 'join-token', 'join-token')).toBe(false); // the join link and its reloads
+    expect(offersHostView(strict, null, 'join-token')).toBe(false); // after a browser restart
+    expect(offersHostView(strict, null, null)).toBe(false);
+    expect(offersHostView(null, 'host-token', null)).toBe(false);
   });
 });

@@ -8,3 +8,15 @@ export function accessProblem(access: AccessInfo, pageToken: string | null, robo
   const create = access.openCreation ? ' You can still create a new robot below: this browser keeps its token.' : '';
   return `${start} Open Babbler from the join link your teacher gave you (it looks like /?robot=3&token=…).${create}`;
 }
+
+/**
+ * Whether the teaching page offers its "Host view" link: where tokens are optional (whoever runs
+ * the server is its host), or to a page that came with a token that is not a robot's own (the
+ * host's). A student — a join link's token is their robot's own, and after a browser restart the
+ * page has no token at all — is not shown it. Unknown until the server says its access mode.
+ */
+export function offersHostView(access: AccessInfo | null, pageToken: string | null, robotToken: string | null): boolean {
+  if (access === null) return false;
+  if (!access.tokensRequired) return true;
+  return pageToken !== null && pageToken !== robotToken;
+}
