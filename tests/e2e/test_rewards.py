@@ -31,6 +31,9 @@ def test_turn_taking_waits_replay_and_gallery(page: Page, watch, api) -> None:
     expect(page.get_by_test_id("countdown")).to_contain_text("The robot waits for your reward")
     page.wait_for_timeout(5000)
     assert newest_utterance(page) == waiting, "no new utterance while the robot waits for the reward"
+    # Past the brain's reward window (3 s) the countdown says that a reward would only be recorded.
+    expect(page.get_by_test_id("countdown")).to_contain_text(
+        f"Too late for the robot to learn from utterance #{waiting} (it learns from a reward within 3 s)")
 
     # Replay: the same utterance again; the reward names it, and the robot then takes its turn.
     page.get_by_test_id("replay").click()
@@ -40,10 +43,8 @@ def test_turn_taking_waits_replay_and_gallery(page: Page, watch, api) -> None:
     # Past the brain's reward window (3 s) the reward is recorded, not learned ("late"), and says so;
     # it still ends the robot's wait.
     wait_js(page, f"{PROBE}.acks.some(a => a.utterance_id === {waiting})", timeout=10_000)
-    status = page.evaluate(f"{PROBE}.acks.find(a => a.utterance_id === {waiting}).status")
-    assert status in ("applied", "late")
-    if status == "late":
-        expect(page.get_by_test_id("reward-feedback")).to_contain_text("too late: recorded, not learned")
+    assert page.evaluate(f"{PROBE}.acks.find(a => a.utterance_id === {waiting}).status") == "late"
+    expect(page.get_by_test_id("reward-feedback")).to_contain_text("too late: recorded, not learned")
     wait_js(page, f"{PROBE}.plays.some(p => p.kind === 0 && p.utteranceId > {waiting} && p.startedAt !== null)",
             timeout=10_000)
 

@@ -5,6 +5,7 @@ import type { TeachingController, TeachingSnapshot } from '../teaching/controlle
 import { SHORTCUT_LABELS } from '../teaching/keyboard';
 import { canUndo, describeEntry, undoTarget } from '../teaching/rewards';
 import { describeHeard, distanceTo } from '../teaching/heard';
+import { turnCountdown } from '../teaching/turn';
 import { LevelMeter } from './LevelMeter';
 import { ipaOf, useVowels } from './useVowels';
 
@@ -57,7 +58,7 @@ export function TeachPanel({ controller, snap, robotName, voice, onStart, hasRob
     const timer = setInterval(() => setNow(performance.now()), 250);
     return () => clearInterval(timer);
   }, [awaiting]);
-  const secondsLeft = awaiting === null ? null : Math.max(0, Math.ceil((awaiting.until - now) / 1000));
+  const countdown = awaiting === null ? null : turnCountdown(awaiting, now, snap.welcome?.reward_window ?? null);
   const connected = snap.connection.state === 'ready';
   const humanTeaches = snap.session === null || snap.session.teacher === 'human';
   const active = snap.connection.state !== 'idle' && snap.connection.state !== 'closed';
@@ -194,10 +195,9 @@ export function TeachPanel({ controller, snap, robotName, voice, onStart, hasRob
           Replay <kbd>{SHORTCUT_LABELS.replay}</kbd>
         </button>
       </div>
-      {secondsLeft !== null && secondsLeft > 0 && (
+      {countdown !== null && (
         <p className="countdown" data-testid="countdown">
-          The robot waits for your reward: {secondsLeft} s
-          {snap.welcome?.reward_window ? ` (it learns from a reward within ${snap.welcome.reward_window} s)` : ''}
+          {countdown}
         </p>
       )}
 

@@ -27,6 +27,7 @@ import { KIND_UTTERANCE, type AudioFrame } from '../protocol/frames';
 import type { Label, PacingMode, TeacherMode, TickState, Vowel, Welcome } from '../protocol/messages';
 import { type Heard, VowelProgress } from './heard';
 import { MicGate, type GateReason, type GateResult, type MicMode } from './micgate';
+import type { Awaiting } from './turn';
 import {
   acknowledge,
   click,
@@ -95,7 +96,7 @@ export interface TeachingSnapshot {
   nowPlaying: NowPlaying | null;
   lastPlayed: NowPlaying | null;
   /** Turn-taking: the utterance the robot waits a reward for, and until when (performance.now() ms). */
-  awaiting: { utteranceId: number; until: number } | null;
+  awaiting: Awaiting | null;
   /** The vowel the person says they are teaching (the optional tag; null: none said). */
   teachingVowel: string | null;
   /** Where the robot's contexts came from, newest last (at most 5): each tick's context after the teacher spoke. */
@@ -385,7 +386,7 @@ export class TeachingController {
     if (session === null) return;
     // The server waits max(turn timeout, tick) from when it spoke: about when it started here.
     const wait = Math.max(session.turnTimeout ?? 0, session.tickSeconds) * 1000;
-    this.set({ awaiting: { utteranceId, until: at + wait } });
+    this.set({ awaiting: { utteranceId, since: at, until: at + wait } });
   }
 
   /** What utterance `id` sounded like (its tick state's nearest vowel), once its state is in. */

@@ -3,6 +3,8 @@ statuses, undo, pause/resume, pacing, several pages, the classroom demo and the 
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 from fastapi.testclient import TestClient
@@ -109,6 +111,25 @@ def test_turn_taking_reward_starts_the_next_utterance(client: TestClient, robot:
             assert following == utterance + 1
             utterance = following
         assert len(live_session(client, robot).latencies) == 3  # the server measured each reward -> utterance
+
+
+def test_turn_taking_a_late_reward_is_recorded_not_learned_and_ends_the_wait(client: TestClient, robot: int,
+                                                                           connect) -> None:
+    with connect(robot) as page:
+        welcome = page.hello()
+        page.send(type="pacing", mode="turn-taking", tick_seconds=0.1, turn_timeout=30)
+        page.wait_type("status", pacing="turn-taking")
+        waiting = page.wait_utterance()
+        spoken_at = page.wait_state(lambda s: s["utterance_id"] == waiting)["time"]
+        session = live_session(client, robot)
+        while session.clock.now() - session.opened_at < spoken_at + welcome["reward_window"] + 0.3:
+            assert session.loop.awaiting == waiting, "the robot waits for the reward, past its reward window"
+            time.sleep(0.1)
+        page.send(type="reward", utterance_id=waiting, label="good", request_id=9)
+        assert page.wait_type("ack", request_id=9)["status"] == "late"
+        assert page.wait_utterance() == waiting + 1  # the teacher answered: the robot takes its turn
+    rows = client.get(f"/api/robots/{robot}/history").json()["data"]
+    assert all(row["reward"] is None for row in rows)  # nothing learned: the history holds applied rewards only
 
 
 def test_two_pages_see_the_same_robot(client: TestClient, robot: int, connect) -> None:
