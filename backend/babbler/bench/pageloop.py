@@ -25,6 +25,7 @@ named, its status); the listener decides on the captured sound alone.
 from __future__ import annotations
 
 import base64
+import re
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
@@ -352,8 +353,6 @@ def _start(page: Any, pacing: PagePacing | None) -> None:
 
 def read_strip(page: Any, vowel: str) -> dict[str, float | None]:
     """The page's progress tile for ``vowel``: ``{"now", "best"}`` in Bark as shown (None where absent)."""
-    import re
-
     tile = page.get_by_test_id(f"progress-{vowel}")
     if tile.count() == 0:
         return {"now": None, "best": None}
@@ -425,7 +424,6 @@ def teach_vowel(page: Any, vowel: str, seconds: float, manner: Manner, rng: np.r
             time.sleep(0.03)
     taught = min(float(seconds), (ear.page_now() - t0) / 1000.0)
     page.wait_for_timeout(500)  # the last press's ack
-    run = VowelRun(vowel, voice, robot_id, round(taught, 3), tuple(round(float(f), 1) for f in listener.percept.target),
-                   "default" if pacing is None else pacing.text(), _attach_page_log(page, presses, starts),
-                   read_strip(page, vowel))
-    return run
+    return VowelRun(vowel, voice, robot_id, round(taught, 3), tuple(round(float(f), 1) for f in listener.percept.target),
+                    "default" if pacing is None else pacing.text(), _attach_page_log(page, presses, starts),
+                    read_strip(page, vowel))
