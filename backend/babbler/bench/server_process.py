@@ -28,15 +28,16 @@ def request_json(url: str, method: str = "GET", body: Any = None, token: str | N
         return json.loads(response.read())
 
 
-def start_server(folder: Path, port: int, host_token: str, db: str, name: str = "server",
+def start_server(folder: Path, port: int, host_token: str | None, db: str, name: str = "server",
                  profile_to: Path | None = None, host: str = "127.0.0.1",
                  env: dict[str, str] | None = None) -> tuple[subprocess.Popen, Path]:
-    """Start a server with tokens required on ``host:port`` and wait until it answers on loopback.
+    """Start a server on ``host:port`` and wait until it answers on loopback.
 
     Args:
         folder: where its log (``{name}.log``) goes.
         port: its TCP port.
-        host_token: its ``BABBLER_HOST_TOKEN``.
+        host_token: its ``BABBLER_HOST_TOKEN``, with tokens required; None: an open server (the page's
+            default on loopback).
         db: its ``--db`` (a SQLite path or a database URL).
         name: the log's name.
         profile_to: where it writes its CPU profile (``BABBLER_PROFILE_TO``), if anywhere.
@@ -47,8 +48,9 @@ def start_server(folder: Path, port: int, host_token: str, db: str, name: str = 
         The process and its log's path.
     """
     log = folder / f"{name}.log"
-    child_env = {**os.environ, "BABBLER_HOST_TOKEN": host_token, "BABBLER_REQUIRE_TOKENS": "true",
-                 "BABBLER_FRONTEND_DIST": str(folder / "no-page"), "PYTHONUNBUFFERED": "1", **(env or {})}
+    tokens = {} if host_token is None else {"BABBLER_HOST_TOKEN": host_token, "BABBLER_REQUIRE_TOKENS": "true"}
+    child_env = {**os.environ, **tokens, "BABBLER_FRONTEND_DIST": str(folder / "no-page"), "PYTHONUNBUFFERED": "1",
+                 **(env or {})}
     if profile_to is not None:
         child_env["BABBLER_PROFILE_TO"] = str(profile_to)
     with log.open("wb") as out:

@@ -27,6 +27,7 @@ import { KIND_UTTERANCE, type AudioFrame } from '../protocol/frames';
 import type { Label, PacingMode, TeacherMode, TickState, Vowel, Welcome } from '../protocol/messages';
 import { type Heard, VowelProgress } from './heard';
 import { MicGate, type GateReason, type GateResult, type MicMode } from './micgate';
+import type { Awaiting } from './turn';
 import {
   acknowledge,
   click,
@@ -95,7 +96,7 @@ export interface TeachingSnapshot {
   nowPlaying: NowPlaying | null;
   lastPlayed: NowPlaying | null;
   /** Turn-taking: the utterance the robot waits a reward for, and until when (performance.now() ms). */
-  awaiting: { utteranceId: number; until: number } | null;
+  awaiting: Awaiting | null;
   /** The vowel the person says they are teaching (the optional tag; null: none said). */
   teachingVowel: string | null;
   /** Where the robot's contexts came from, newest last (at most 5): each tick's context after the teacher spoke. */
@@ -353,7 +354,9 @@ export class TeachingController {
         at: performance.now(),
       });
     }
-    this.series.push(s);
+    // What it was aimed at: the synthetic teacher's target, else the vowel the person teaches.
+    const aim = s.target ?? (this.snap.session?.teacher === 'human' ? this.snap.teachingVowel : null);
+    this.series.push(s, aim);
     const spoke = this.lastMicSentAt !== null && performance.now() - this.lastMicSentAt < VOICE_HEARD_MS;
     if (spoke && s.context_id !== null) {
       const landing: VoiceContext = { tick: s.tick, contextId: s.context_id, isNew: s.is_new_context, tag: this.snap.teachingVowel };
@@ -365,8 +368,7 @@ export class TeachingController {
     if (s.utterance_id !== null && s.nearest_vowel !== null) {
       this.heard.set(s.utterance_id, s);
       if (this.heard.size > 200) this.heard.delete(this.heard.keys().next().value as number);
-      // What it was aimed at: the synthetic teacher's target, else the vowel the person teaches.
-      this.progress.add(s.target ?? (this.snap.session?.teacher === 'human' ? this.snap.teachingVowel : null), s);
+      this.progress.add(aim, s);
     }
     this.set({ lastState: s, seriesVersion: this.series.version });
   }
@@ -384,7 +386,7 @@ export class TeachingController {
     if (session === null) return;
     // The server waits max(turn timeout, tick) from when it spoke: about when it started here.
     const wait = Math.max(session.turnTimeout ?? 0, session.tickSeconds) * 1000;
-    this.set({ awaiting: { utteranceId, until: at + wait } });
+    this.set({ awaiting: { utteranceId, since: at, until: at + wait } });
   }
 
   /** What utterance `id` sounded like (its tick state's nearest vowel), once its state is in. */
