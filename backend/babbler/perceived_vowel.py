@@ -1,69 +1,141 @@
-"""Which vowel an utterance sounds like, and how far it is from it, on the Bark scale.
+"""How an utterance sounds, and the one meaning of "learned" in Babbler.
 
-The robot's formants F1, F2 (Hz; the synthesizer's own settings of the utterance) are
-compared with the five core vowels' targets *in the robot's own voice* (Peterson & Barney
-averages, :mod:`babbler.mouth.vowels`). Frequencies go to Bark with Traunmüller's formula
-(1990, "Analytical expressions for the tonotopic sensory scale", J. Acoust. Soc. Am. 88(1),
-97-100; :func:`babbler.teachers.metrics.hz_to_bark`, the one the listening teacher hears by), and the
-distance is Euclidean in (z1, z2).
-One Bark is roughly one critical band: within about 1 Bark of a target a listener hears that
-vowel (:data:`CLOSENESS_BARK` names the bands the page shows in words).
+Everything that says whether the robot has learned a vowel — ``babbler train``, the report,
+the page and the benchmarks — judges the *sound* by this module (``docs/learning.md``,
+"What learned means"):
+
+1. **Formants.** F1-F3 measured from the audio by the one LPC tracker
+   (:func:`babbler.acoustics.heard_formants`), never read from the synthesizer's settings.
+2. **Distance.** On the Bark scale (Traunmüller 1990, "Analytical expressions for the tonotopic
+   sensory scale", J. Acoust. Soc. Am. 88(1), 97-100; :func:`babbler.teachers.metrics.hz_to_bark`),
+   the mean over F1-F3 of ``|z - z_ref|``, where ``z_ref`` are the formants of the vowel's target
+   posture in the robot's voice, rendered and measured by the same tracker (its bias cancels).
+   One Bark is about one critical band; vowels of one category lie within about 1 Bark of each
+   other, different categories 1.5-4 Bark apart.
+3. **Identification.** The vowel a listener would write down: the most likely of Babbler's seven
+   vowels under one Gaussian per vowel in Bark (F1, F2), fitted to Peterson & Barney's (1952)
+   tokens of the voice's speaker group (:mod:`babbler.mouth.peterson_barney`), equal priors.
+
+A vowel is **learned** when an utterance is within :data:`LEARNED_BARK` of it *and* is
+identified as it. :data:`CLOSENESS_BARK` names the bands the page shows in words.
+The ST-1 level (start distance / 20 in the unit HL box) survives only in the thesis's own
+benchmarks (``babbler bench table61``, ``babbler bench hcgs``).
 """
 
 from __future__ import annotations
 
-import math
+import functools
 from dataclasses import dataclass
 from typing import Literal
 
-from babbler.mouth.vowels import CORE_VOWELS, get_vowel
+import numpy as np
+
+from babbler.acoustics import heard_formants
+from babbler.mouth.peterson_barney import pb_tokens
+from babbler.mouth.vowels import CORE_VOWELS, VOWEL_KEYS
 from babbler.teachers.metrics import hz_to_bark
 
-__all__ = ["CLOSENESS_BARK", "Closeness", "VowelMatch", "bark", "closeness", "nearest_vowel", "vowel_distances"]
+__all__ = ["CLOSENESS_BARK", "LEARNED_BARK", "Closeness", "Hearing", "hear", "identify",
+           "reference_formants"]
 
 Closeness = Literal["close", "near", "far"]
 
+#: Within this many Bark (mean over F1-F3) of its reference, and identified as itself, a vowel is learned.
+LEARNED_BARK = 1.0
 #: Upper bounds (Bark) of "close" and "near"; beyond "near" an utterance is "far" from every vowel.
-CLOSENESS_BARK: dict[str, float] = {"close": 1.0, "near": 2.0}
+CLOSENESS_BARK: dict[str, float] = {"close": LEARNED_BARK, "near": 2.0}
 
 
-def bark(frequency: float) -> float:
-    """Bark of ``frequency`` (Hz, > 0) by Traunmüller (1990)."""
-    if not (math.isfinite(frequency) and frequency > 0):
-        raise ValueError(f"frequency must be a positive number of Hz, got {frequency!r}")
-    return float(hz_to_bark(frequency))
+@functools.cache
+def reference_formants(vowel: str, voice: str) -> tuple[float, float, float]:
+    """F1-F3 (Hz) of ``vowel``'s target posture in ``voice``, rendered (seed 0) and tracked."""
+    from babbler.body import Body  # the body needs the synthesizer; a hearing does not
+
+    body = Body(voice)
+    heard = heard_formants(body.utter(body.target_action(vowel), seed=0), body.sample_rate)
+    if heard is None:
+        raise RuntimeError(f"the target of /{vowel}/ in the {voice} voice has no trackable formants")
+    return tuple(float(f) for f in heard)
 
 
-def vowel_distances(f1: float, f2: float, voice: str, vowels: tuple[str, ...] = CORE_VOWELS) -> dict[str, float]:
-    """Bark distance of (``f1``, ``f2``) (Hz) to each of ``vowels``' targets in ``voice``."""
-    z1, z2 = bark(f1), bark(f2)
-    out = {}
-    for key in vowels:
-        target = get_vowel(key).targets[voice]
-        out[key] = math.hypot(z1 - bark(target["f1"]), z2 - bark(target["f2"]))
-    return out
+@functools.cache
+def _classes(voice: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, np.ndarray]:
+    """Per vowel of :data:`VOWEL_KEYS`: mean (2,), inverse covariance (2, 2) and log-determinant in Bark (F1, F2)."""
+    tokens = pb_tokens()
+    keys, means, inverses, logdets = [], [], [], []
+    for vowel in VOWEL_KEYS:
+        mine = (tokens.speakers == voice) & (tokens.vowels == vowel)
+        if mine.sum() < 3:
+            continue
+        z = np.column_stack([hz_to_bark(tokens.f1[mine]), hz_to_bark(tokens.f2[mine])])
+        covariance = np.cov(z, rowvar=False) + 1e-3 * np.eye(2)
+        keys.append(vowel)
+        means.append(z.mean(axis=0))
+        inverses.append(np.linalg.inv(covariance))
+        logdets.append(np.linalg.slogdet(covariance)[1])
+    return tuple(keys), np.array(means), np.array(inverses), np.array(logdets)
 
 
-def closeness(distance: float) -> Closeness:
-    """The band of a Bark distance: "close" (<= 1), "near" (<= 2) or "far"."""
-    if distance <= CLOSENESS_BARK["close"]:
-        return "close"
-    return "near" if distance <= CLOSENESS_BARK["near"] else "far"
+def identify(formants: np.ndarray, voice: str) -> str:
+    """The vowel key Peterson & Barney's ``voice`` speakers' tokens make most likely for ``formants`` (Hz, F1 first)."""
+    keys, means, inverses, logdets = _classes(voice)
+    z = np.array([hz_to_bark(formants[0]), hz_to_bark(formants[1])]) - means      # (k, 2)
+    log_likelihood = -0.5 * (np.einsum("ki,kij,kj->k", z, inverses, z) + logdets)
+    return keys[int(np.argmax(log_likelihood))]
 
 
 @dataclass(frozen=True)
-class VowelMatch:
-    """The vowel an utterance is nearest to: its key, the distance (Bark), its band, and every distance."""
+class Hearing:
+    """What an utterance sounds like.
 
-    vowel: str
-    distance: float
-    closeness: Closeness
+    Attributes
+    ----------
+    formants : tuple of 3 floats (Hz) or None
+        Measured F1-F3; None when nothing vowel-like was heard (silence, a closed tract).
+    heard_as : str or None
+        The vowel it is identified as (:func:`identify`), or None when silent.
+    distances : dict of str to float
+        Bark (mean over F1-F3) to each core vowel's reference in the voice; empty when silent.
+    """
+
+    formants: tuple[float, float, float] | None
+    heard_as: str | None
     distances: dict[str, float]
 
+    @property
+    def vowel(self) -> str | None:
+        """The vowel it sounds like among :attr:`distances`' keys: the one it is identified as when that is
+        one of them, else the nearest; None when silent."""
+        if not self.distances:
+            return None
+        if self.heard_as in self.distances:
+            return self.heard_as
+        return min(self.distances, key=self.distances.__getitem__)
 
-def nearest_vowel(f1: float, f2: float, voice: str, vowels: tuple[str, ...] = CORE_VOWELS) -> VowelMatch:
-    """The vowel of ``vowels`` whose target (in ``voice``) is nearest to (``f1``, ``f2``) (Hz) in Bark."""
-    distances = vowel_distances(f1, f2, voice, vowels)
-    vowel = min(distances, key=distances.__getitem__)
-    return VowelMatch(vowel=vowel, distance=distances[vowel], closeness=closeness(distances[vowel]),
-                      distances=distances)
+    def distance_to(self, vowel: str) -> float | None:
+        """Bark to ``vowel`` (a core vowel), or None when silent."""
+        return self.distances.get(vowel)
+
+    def learned(self, vowel: str) -> bool:
+        """Within :data:`LEARNED_BARK` of ``vowel`` and identified as it."""
+        distance = self.distances.get(vowel)
+        return distance is not None and distance <= LEARNED_BARK and self.heard_as == vowel
+
+    def closeness_to(self, vowel: str) -> Closeness | None:
+        """"close" only when :meth:`learned`, else the band of the distance ("near" or "far"); None when silent."""
+        distance = self.distances.get(vowel)
+        if distance is None:
+            return None
+        if self.learned(vowel):
+            return "close"
+        return "near" if distance <= CLOSENESS_BARK["near"] else "far"
+
+
+def hear(audio: np.ndarray | None, sample_rate: int, voice: str, vowels: tuple[str, ...] = CORE_VOWELS) -> Hearing:
+    """How ``audio`` (mono, at ``sample_rate`` Hz) sounds against ``vowels``' references in ``voice``."""
+    formants = heard_formants(audio, sample_rate)
+    if formants is None:
+        return Hearing(None, None, {})
+    z = hz_to_bark(formants)
+    distances = {v: float(np.mean(np.abs(z - hz_to_bark(np.array(reference_formants(v, voice)))))) for v in vowels}
+    return Hearing(tuple(float(f) for f in formants), identify(formants, voice), distances)

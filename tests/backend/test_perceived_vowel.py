@@ -1,41 +1,59 @@
-"""The nearest vowel of an utterance's formants, in Bark (Traunmüller 1990)."""
+"""How an utterance sounds (babbler.perceived_vowel): measured formants, Bark distances, identification, "learned"."""
 
 from __future__ import annotations
 
-import math
-
+import numpy as np
 import pytest
 
-from babbler.mouth.vowels import CORE_VOWELS, get_vowel
-from babbler.perceived_vowel import bark, closeness, nearest_vowel, vowel_distances
-
-
-def test_bark_follows_traunmuller() -> None:
-    assert bark(1000.0) == pytest.approx(26.81 * 1000 / 2960 - 0.53)
-    low = 26.81 * 200 / 2160 - 0.53  # below 2 Bark, Traunmüller's end correction applies
-    assert bark(200.0) == pytest.approx(low + 0.15 * (2 - low))
-    assert bark(500.0) < bark(1000.0) < bark(4000.0)  # monotonic
-    with pytest.raises(ValueError):
-        bark(0.0)
+from babbler.acoustics import heard_formants
+from babbler.body import Body
+from babbler.mouth.peterson_barney import pb_tokens
+from babbler.mouth.vowels import CORE_VOWELS, VOWEL_KEYS
+from babbler.perceived_vowel import LEARNED_BARK, hear, identify, reference_formants
+from babbler.teachers.metrics import hz_to_bark
 
 
 @pytest.mark.parametrize("voice", ["man", "woman", "child"])
-@pytest.mark.parametrize("vowel", CORE_VOWELS)
-def test_a_target_is_its_own_nearest_vowel_at_zero_bark(voice: str, vowel: str) -> None:
-    target = get_vowel(vowel).targets[voice]
-    match = nearest_vowel(target["f1"], target["f2"], voice)
-    assert match.vowel == vowel and match.distance == pytest.approx(0.0, abs=1e-12)
-    assert match.closeness == "close" and set(match.distances) == set(CORE_VOWELS)
+def test_each_target_rendered_again_is_learned_as_itself_and_only_as_itself(voice: str) -> None:
+    body = Body(voice)
+    for vowel in VOWEL_KEYS:
+        hearing = hear(body.utter(body.target_action(vowel), seed=7), body.sample_rate, voice, VOWEL_KEYS)
+        assert hearing.heard_as == vowel and hearing.vowel == vowel
+        assert hearing.distances[vowel] < 0.1
+        assert [v for v in VOWEL_KEYS if hearing.learned(v)] == [vowel]
 
 
-def test_the_voice_matters_and_the_distance_is_euclidean_in_bark() -> None:
-    child_a = get_vowel("a").targets["child"]
-    man_a = get_vowel("a").targets["man"]
-    # A child's /a/ is far from a man's /a/ targets (F1 1030 vs 730 Hz).
-    assert vowel_distances(child_a["f1"], child_a["f2"], "man")["a"] > 1.0
-    expected = math.hypot(bark(child_a["f1"]) - bark(man_a["f1"]), bark(child_a["f2"]) - bark(man_a["f2"]))
-    assert vowel_distances(child_a["f1"], child_a["f2"], "man")["a"] == pytest.approx(expected)
+def test_the_distance_is_the_mean_bark_difference_over_f1_to_f3() -> None:
+    body = Body("woman")
+    audio = body.utter(body.target_action("ae"), seed=1)
+    hearing = hear(audio, body.sample_rate, "woman")
+    expected = np.mean(np.abs(hz_to_bark(heard_formants(audio, body.sample_rate))
+                              - hz_to_bark(np.array(reference_formants("a", "woman")))))
+    assert hearing.distance_to("a") == pytest.approx(expected)
+    assert set(hearing.distances) == set(CORE_VOWELS)
 
 
-def test_closeness_bands() -> None:
-    assert [closeness(d) for d in (0.0, 1.0, 1.5, 2.0, 2.5)] == ["close", "close", "near", "near", "far"]
+def test_close_in_bark_but_heard_as_another_vowel_is_not_learned() -> None:
+    # A child's /e/ and /i/ differ mostly in F1, so their mean distance over F1-F3 is under 1 Bark:
+    # the identification is what tells them apart.
+    body = Body("child")
+    hearing = hear(body.utter(body.target_action("e"), seed=2), body.sample_rate, "child")
+    assert hearing.distance_to("i") < LEARNED_BARK
+    assert not hearing.learned("i") and hearing.closeness_to("i") == "near"
+    assert hearing.learned("e") and hearing.closeness_to("e") == "close"
+
+
+def test_silence_is_heard_as_nothing() -> None:
+    hearing = hear(np.zeros(11025, dtype=np.float32), 11025, "man")
+    assert hearing.formants is None and hearing.heard_as is None and hearing.vowel is None
+    assert not any(hearing.learned(v) for v in CORE_VOWELS) and hearing.closeness_to("a") is None
+    assert hear(None, 11025, "man").distances == {}
+
+
+@pytest.mark.parametrize("voice", ["man", "woman", "child"])
+def test_peterson_barney_means_are_identified_as_their_vowel(voice: str) -> None:
+    tokens = pb_tokens()
+    for vowel in VOWEL_KEYS:
+        mine = (tokens.speakers == voice) & (tokens.vowels == vowel)
+        mean = np.array([np.mean(tokens.f1[mine]), np.mean(tokens.f2[mine])])
+        assert identify(mean, voice) == vowel

@@ -49,11 +49,12 @@ def _open(url: str):
 
 def measure(url: str, calls: int) -> dict[str, float]:
     """Median and p99 milliseconds of ``record_tick`` and of ``record_reward`` + durability."""
+    from babbler import learners
     from babbler.store import TickRecord
 
     store, durable = _open(url)
     rng = np.random.default_rng(0)
-    robot = store.create_robot("bench", "default", "man", {})
+    robot = store.create_robot("bench", learners.DEFAULT, "man", {})
     session = store.start_session(robot, "st1", {})
     ticks, rewards = [], []
     for tick in range(calls):

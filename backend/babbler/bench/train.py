@@ -1,13 +1,14 @@
-"""``babbler bench train``: ticks to converge per vowel under each teacher, over seeds.
+"""``babbler bench train``: how fast, and how well, the whole robot learns its vowels, over seeds.
 
-Each cell (teacher × error rate × seed) is one ``babbler train`` run (a new robot in a
-temporary database). Printed per teacher and error rate: for each vowel the median and
-mean tick of convergence over the seeds that converged, and how many did, and the median
-over seeds of how close its last answers came (``recent_ratio`` of
-:func:`babbler.brain.training.train`: a fraction of the start distance in the teacher's own
-metric, 0.05 being the convergence criterion); with
-``--praat`` also the formants of the learned vowels measured by Praat (parselmouth, a
-test-time oracle: GPL, never used by the app) next to their targets.
+Each cell (teacher x error rate x voice x seed) is one ``babbler train`` run (a new robot in a
+temporary database), judged by the one criterion of :mod:`babbler.perceived_vowel` (learned =
+within 1 Bark of the target, mean over F1-F3, and identified as the vowel against Peterson &
+Barney's tokens). Printed per teacher, error rate, voice and vowel: the median and p90 of the
+teacher's judgements until the vowel was first learned, how many runs learned it, how many held it
+over their last :data:`~babbler.brain.training.HOLD_TICKS` ticks, how many ended heard as the vowel,
+and the median distance of the last answers; per cell the share of silent answers. With
+``--praat`` also the formants of the learned vowels measured by Praat (parselmouth, a test-time
+oracle: GPL, never used by the app) next to their targets.
 """
 
 from __future__ import annotations
@@ -16,23 +17,26 @@ import argparse
 import json
 import sys
 import tempfile
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
+from babbler.bench._common import map_unordered
+from babbler.mouth.voices import VOICE_NAMES
+
 
 def register(benchmarks: argparse._SubParsersAction) -> None:
-    parser = benchmarks.add_parser("train", help="ticks to converge per vowel, per teacher and error rate, over seeds")
-    parser.add_argument("--teachers", default="stage1,stage2,listening")
-    parser.add_argument("--errors", default="0,0.25")
+    parser = benchmarks.add_parser("train", help="judgements until each vowel sounds learned, per teacher, error "
+                                   "rate and voice, over seeds")
+    parser.add_argument("--teachers", default="listener", help="comma-separated robot teachers")
+    parser.add_argument("--errors", default="0")
     parser.add_argument("--abstain", type=float, default=0.0, help="probability that the teacher gives no reward")
     parser.add_argument("--vowels", default="a,e,i,ae,u")
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--learner", default="default")
-    parser.add_argument("--voice", default="child", choices=("man", "woman", "child"))
+    parser.add_argument("--voices", default=",".join(VOICE_NAMES), help="comma-separated robot voices")
     parser.add_argument("--max-ticks", type=int, default=3000)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--praat", action="store_true", help="measure the learned vowels' formants with Praat")
@@ -50,7 +54,8 @@ def _one(cell: dict[str, Any]) -> dict[str, Any]:
             db=Path(folder) / "bench.sqlite3",
         )
         outcome = train(request, progress=False)
-    result = {**cell, "ticks": outcome["ticks"], "vowels": outcome["vowels"]}
+    result = {**cell, "ticks": outcome["ticks"], "answers": outcome["answers"], "silent": outcome["silent"],
+              "vowels": outcome["vowels"]}
     if cell["praat"]:
         result["praat"] = {v: _praat_formants(r["hl"], cell["voice"]) for v, r in outcome["vowels"].items() if r["hl"]}
     return result
@@ -82,21 +87,42 @@ def _praat(params: Any, voice: str) -> list[float]:
     return [float(np.nanmedian([formant.get_value_at_time(n, t) for t in central])) for n in (1, 2, 3)]
 
 
+def _percentile(values: list[int], q: float) -> float | None:
+    return float(np.percentile(values, q)) if values else None
+
+
 def _summarise(results: list[dict[str, Any]], vowels: list[str]) -> list[dict[str, Any]]:
     rows = []
-    for teacher in dict.fromkeys(r["teacher"] for r in results):
-        for error in dict.fromkeys(r["error"] for r in results):
-            cell = [r for r in results if r["teacher"] == teacher and r["error"] == error]
-            for vowel in vowels:
-                ticks = [r["vowels"][vowel]["converged_at"] for r in cell]
-                done = [t for t in ticks if t is not None]
-                recent = [r["vowels"][vowel]["recent_ratio"] for r in cell]
-                heard = [x for x in recent if x is not None]
-                rows.append({"teacher": teacher, "error": error, "vowel": vowel, "runs": len(ticks),
-                             "converged": len(done), "median": float(np.median(done)) if done else None,
-                             "mean": float(np.mean(done)) if done else None, "ticks": ticks,
-                             "recent_ratio": float(np.median(heard)) if heard else None, "recent_ratios": recent})
+    keys = dict.fromkeys((r["teacher"], r["error"], r["voice"]) for r in results)
+    for teacher, error, voice in keys:
+        cell = [r for r in results if (r["teacher"], r["error"], r["voice"]) == (teacher, error, voice)]
+        silent = sum(r["silent"] for r in cell) / max(1, sum(r["answers"] for r in cell))
+        for vowel in vowels:
+            outcomes = [r["vowels"][vowel] for r in cell]
+            needed = [o["answers_to_learn"] for o in outcomes if o["answers_to_learn"] is not None]
+            recent = [o["recent_bark"] for o in outcomes if o["recent_bark"] is not None]
+            rows.append({
+                "teacher": teacher, "error": error, "voice": voice, "vowel": vowel, "runs": len(outcomes),
+                "learned": len(needed), "median": _percentile(needed, 50), "p90": _percentile(needed, 90),
+                "answers_to_learn": [o["answers_to_learn"] for o in outcomes],
+                "held": sum(o["held"] for o in outcomes),
+                "identified": sum(o["heard_as"] == vowel for o in outcomes),
+                "recent_bark": _percentile(recent, 50), "silent_share": silent,
+            })
     return rows
+
+
+def _print_table(summary: list[dict[str, Any]]) -> None:
+    print(f"{'teacher':10} {'error':>5} {'voice':>6} {'vowel':>5} {'learned':>8} {'median':>7} {'p90':>6} "
+          f"{'held':>6} {'heard as':>8} {'Bark':>5} {'silent':>7}")
+    for row in summary:
+        median = "-" if row["median"] is None else f"{row['median']:.0f}"
+        p90 = "-" if row["p90"] is None else f"{row['p90']:.0f}"
+        bark = "-" if row["recent_bark"] is None else f"{row['recent_bark']:.2f}"
+        runs = row["runs"]
+        print(f"{row['teacher']:10} {row['error']:5.2f} {row['voice']:>6} {row['vowel']:>5} "
+              f"{row['learned']:>3}/{runs:<4} {median:>7} {p90:>6} {row['held']:>3}/{runs:<2} "
+              f"{row['identified']:>3}/{runs:<4} {bark:>5} {row['silent_share']:>7.1%}")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -108,22 +134,22 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:
         raise UsageError(str(error)) from None
     vowels = [v for v in args.vowels.split(",") if v]
+    voices = [v for v in args.voices.split(",") if v]
+    unknown = sorted(set(voices) - set(VOICE_NAMES))
+    if unknown:
+        raise UsageError(f"unknown voice(s) {', '.join(unknown)}; choose from {', '.join(VOICE_NAMES)}")
     if not 0.0 <= args.abstain <= 1.0:
         raise UsageError(f"--abstain must be in [0, 1], got {args.abstain}")
     cells = [{"teacher": t, "error": e, "abstain": args.abstain, "seed": s, "vowels": vowels,
-              "learner": args.learner, "voice": args.voice,
-              "max_ticks": args.max_ticks, "praat": args.praat}
-             for t in teachers for e in errors for s in range(args.seeds)]
-    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        results = list(tqdm(pool.map(_one, cells), total=len(cells), desc="training runs", file=sys.stderr))
+              "learner": args.learner, "voice": voice, "max_ticks": args.max_ticks, "praat": args.praat}
+             for t in teachers for e in errors for voice in voices for s in range(args.seeds)]
+    results = list(tqdm(map_unordered(_one, cells, max(1, args.jobs)), total=len(cells), desc="training runs",
+                        file=sys.stderr))
+    # Finished in any order: sort back to the cells' order so the table and the file are stable.
+    results.sort(key=lambda r: (teachers.index(r["teacher"]), errors.index(r["error"]), voices.index(r["voice"]),
+                                r["seed"]))
     summary = _summarise(results, vowels)
-    print(f"{'teacher':10} {'error':>5} {'vowel':>5} {'converged':>9} {'median':>8} {'mean':>8} {'recent':>7}")
-    for row in summary:
-        median = "-" if row["median"] is None else f"{row['median']:.0f}"
-        mean = "-" if row["mean"] is None else f"{row['mean']:.0f}"
-        recent = "-" if row["recent_ratio"] is None else f"{row['recent_ratio']:.3f}"
-        print(f"{row['teacher']:10} {row['error']:5.2f} {row['vowel']:>5} {row['converged']:>4}/{row['runs']:<4} "
-              f"{median:>8} {mean:>8} {recent:>7}")
+    _print_table(summary)
     if args.praat:
         from babbler.mouth import vowel_target
 
@@ -131,9 +157,9 @@ def run(args: argparse.Namespace) -> int:
         for r in results:
             if r["seed"] == 0 and r["error"] == 0:
                 for vowel, measured in r["praat"].items():
-                    target = vowel_target(vowel, args.voice)
+                    target = vowel_target(vowel, r["voice"])
                     cells = [", ".join(f"{f:.0f}" for f in measured[k]) for k in ("natural_f0", "f0_90")]
-                    print(f"  {r['teacher']:10} /{vowel}/ {cells[0]:>16} | {cells[1]:>16} | "
+                    print(f"  {r['teacher']:10} {r['voice']:>6} /{vowel}/ {cells[0]:>16} | {cells[1]:>16} | "
                           f"{target.f1:.0f}, {target.f2:.0f}, {target.f3:.0f}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

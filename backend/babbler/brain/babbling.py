@@ -8,23 +8,25 @@ the span of a vowel triangle; f3, f4 0.15), f0 a narrower one (0.10: intonation)
 pressure, lip and velum controls narrow ones (0.05: the habitual modal, oral voice). The widths come
 from the controls' physiology, not from any teacher's targets.
 
-With the prior come the homing test every :data:`HOME_EVERY` utterances
+For PBR, with the prior come the homing test every :data:`HOME_EVERY` utterances
 (:mod:`babbler.learners.bisection.homing`) and the robot's placement models :data:`ROBOT_MODEL_PRIOR`
 (interior, faces, vertex: a vocal tract's reference point is its rest posture, not the box's middle).
-Only learners with a ``prior_width`` option take them (PBR); DUDC and HCGS explore as the thesis
-describes. Why, and what it was measured to change: ``docs/decisions/babbling-prior.md``.
+The preference learner (the robot's default) takes the prior as a window prior over where the
+wanted sound lies (:class:`babbler.learners.preference.prior.WindowPrior`), PBR as its cut prior
+with the homing test and the placement models; DUDC, HCGS and CMA-ES explore as the thesis or their
+authors describe. Why, and what it was measured to change: ``docs/decisions/babbling-prior.md``.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from babbler import learners
 from babbler.mouth.hl_space import CONTROLS
 
-# The learner a robot's contexts get when none is named ("default"). PBR, not the project's box default
-# (babbler.learners.DEFAULT): the preference learner has not yet been measured against the robot's
-# own teachers (docs/learning.md), and PBR's babbling prior below is what the robot's results rest on.
-ROBOT_LEARNER = "pbr"
+# The learner a robot's contexts get when none is named ("default"): the project's default, with the
+# babbling prior below (measured against the robot's teachers in docs/learning.md).
+ROBOT_LEARNER = learners.DEFAULT
 
 
 def robot_learner(name: str) -> str:
@@ -39,16 +41,16 @@ BABBLING_WIDTHS: dict[str, float] = {
 BABBLING_MASS = 0.9
 HOME_EVERY = 10  # utterances between homing tests (babbler.learners.bisection.homing), doubling after each failure
 ROBOT_MODEL_PRIOR = (0.4, 0.2, 0.4)  # interior, faces, vertex: the default learner's placement models in a robot
-_LEARNERS_WITH_A_PRIOR = frozenset({"pbr"})
 
 
 def learner_options(learner: str, babbling: bool) -> dict[str, Any]:
-    """Keyword options for a new context's ``learner``: the robot's placement models, and the babbling
-    prior if ``babbling``, for a learner that takes them (others: none)."""
-    if learner not in _LEARNERS_WITH_A_PRIOR:
-        return {}
-    options: dict[str, Any] = {"model_prior": ROBOT_MODEL_PRIOR}
-    if babbling:
-        options.update(prior_width=tuple(BABBLING_WIDTHS[c.name] for c in CONTROLS), prior_mass=BABBLING_MASS,
-                       home_every=HOME_EVERY)
+    """Keyword options for a new context's ``learner``: the babbling prior if ``babbling``, for a learner
+    that takes one (PBR and the preference learner), and PBR's placement models and homing (others: none)."""
+    options: dict[str, Any] = {}
+    if learner == "pbr":
+        options["model_prior"] = ROBOT_MODEL_PRIOR
+        if babbling:
+            options["home_every"] = HOME_EVERY
+    if babbling and learner in ("pbr", "preference"):
+        options.update(prior_width=tuple(BABBLING_WIDTHS[c.name] for c in CONTROLS), prior_mass=BABBLING_MASS)
     return options

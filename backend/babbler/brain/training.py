@@ -1,14 +1,15 @@
 """Headless training: a new robot, a synthetic teacher, a session, and what was learned.
 
-Used by ``babbler train`` and the benchmarks. Convergence per vowel is the ST-1 criterion
-in the teacher's own metric: the first tick at which an answer to that vowel comes within
-1/20 of the start distance (the robot's rest posture to the vowel's target) — unit-HL
-distance for stage 1 and 2, cepstral distance for the listening teacher
-(:class:`~babbler.teachers.vowel_teachers.Judgement`).
-
-How close each vowel got is reported too, as fractions of that start distance in the same
-metric: ``recent_ratio``, the median over the vowel's last :data:`RECENT_ANSWERS` answers (what
-the robot says now), and ``closest_ratio``, its best single answer.
+Used by ``babbler train`` and the benchmarks. Whether a vowel is learned is the one criterion of
+:mod:`babbler.perceived_vowel`, on the sound of each answer: within 1 Bark (mean over F1-F3) of
+the vowel's target in the robot's voice and identified as that vowel. Per vowel the summary gives
+``learned_at`` (the first tick an answer was learned), ``answers_to_learn`` (the teacher's
+judgements of that vowel up to and including it), and over the vowel's answers in the last
+:data:`HOLD_TICKS` ticks, ``recent_bark`` (their median distance) and ``recent_learned`` (the share
+learned); ``hl`` is the last answer's HL setting; ``held`` is true when every one of them was
+learned. With ``stop_when_converged`` a run
+stops as soon as every vowel is held (learned, and learned in every answer of the last
+:data:`HOLD_TICKS` ticks).
 """
 
 from __future__ import annotations
@@ -21,15 +22,14 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from babbler.acoustics import measure_formants
 from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.session import Pacing, TeachingSession
+from babbler.perceived_vowel import hear
 from babbler.store import Store, open_store
 from babbler.teachers.robot import build_teacher
 
-# The closing distance is the median over this many of a vowel's last answers: one answer's distance carries
-# the rendering's own noise (for the listening teacher 0.19-0.32 cepstral units at the target).
-RECENT_ANSWERS = 50
+# A vowel is held when it stays learned over this many ticks (``babbler train``'s and the benches' window).
+HOLD_TICKS = 100
 
 
 @dataclass(frozen=True)
@@ -64,8 +64,8 @@ def open_session(request: TrainingRequest, store: Store) -> TeachingSession:
     options = {"vowels": list(request.vowels), "seed": request.seed, "error": request.error,
                "abstain": request.abstain, "delay": request.delay}
     teacher = build_teacher(request.teacher, brain.body, options)
-    robot_id = store.create_robot(request.name or f"{request.teacher}-{request.learner}-{request.seed}",
-                                  learner=request.learner, voice=request.voice, config=config.to_dict())
+    robot_id = store.create_robot(request.name or f"{request.teacher}-{config.learner}-{request.seed}",
+                                  learner=config.learner, voice=request.voice, config=config.to_dict())
     session_id = store.start_session(robot_id, teacher=request.teacher, config={
         "vowels": list(request.vowels), "error": request.error, "abstain": request.abstain,
         "delay": request.delay, "pacing": request.pacing, "tick_seconds": request.tick_seconds,
@@ -93,50 +93,89 @@ def reopen_session(store: Store, robot_id: int) -> TeachingSession:
     return session
 
 
+@dataclass(frozen=True)
+class _Heard:
+    """One answer as the criterion hears it: its Hearing, the distance to the wanted vowel, whether learned."""
+
+    formants: tuple[float, float, float] | None
+    heard_as: str | None
+    bark: float
+    ok: bool
+
+
+def _recent(answers: list[tuple[int, _Heard]], last_tick: int) -> list[_Heard]:
+    """The answers of the last :data:`HOLD_TICKS` ticks up to ``last_tick``."""
+    return [heard for tick, heard in answers if tick > last_tick - HOLD_TICKS]
+
+
+def _held(answers: list[tuple[int, _Heard]], last_tick: int) -> bool:
+    """Learned in every answer of the last :data:`HOLD_TICKS` ticks, which began after the first answer."""
+    if not answers or answers[0][0] > last_tick - HOLD_TICKS:
+        return False
+    recent = _recent(answers, last_tick)
+    return bool(recent) and all(h.ok for h in recent)
+
+
+def _vowel_summary(answers: list[tuple[int, _Heard]], first: tuple[int, int] | None, last_tick: int) -> dict[str, Any]:
+    """Summary of one vowel from its answers ``[(tick, Hearing)]`` and its first learned ``(tick, answer)``."""
+    if not answers:
+        return {"learned_at": None, "answers_to_learn": None, "answers": 0, "formants": [None, None, None],
+                "heard_as": None, "bark": None, "recent_bark": None, "recent_learned": None, "held": False}
+    recent = _recent(answers, last_tick) or [answers[-1][1]]
+    return {
+        "learned_at": None if first is None else first[0],
+        "answers_to_learn": None if first is None else first[1],
+        "answers": len(answers),
+        "formants": [None, None, None] if recent[-1].formants is None else [round(f, 1) for f in recent[-1].formants],
+        "heard_as": recent[-1].heard_as,
+        "bark": recent[-1].bark,
+        "recent_bark": float(np.median([h.bark for h in recent])),
+        "recent_learned": float(np.mean([h.ok for h in recent])),
+        "held": _held(answers, last_tick),
+    }
+
+
+def _hear_answer(audio: np.ndarray | None, sample_rate: int, voice: str, vowel: str) -> _Heard:
+    hearing = hear(audio, sample_rate, voice, (vowel,))
+    distance = hearing.distance_to(vowel)
+    return _Heard(hearing.formants, hearing.heard_as, float("inf") if distance is None else round(distance, 4),
+                  hearing.learned(vowel))
+
+
 def train(request: TrainingRequest, progress: bool = True, resume_robot: int | None = None) -> dict[str, Any]:
-    """Run a training session (or resume robot ``resume_robot``'s); returns ``babbler train --json``'s summary."""
+    """Run a training session (or resume robot ``resume_robot``'s); returns ``babbler train --json``'s summary.
+
+    ``silent`` in the summary counts the answers in which nothing vowel-like was heard.
+    """
     request.db.parent.mkdir(parents=True, exist_ok=True)
     with open_store(request.db) as store:
         session = open_session(request, store) if resume_robot is None else reopen_session(store, resume_robot)
-        converged_at: dict[str, int | None] = {v: None for v in request.vowels}
-        last_action: dict[str, Any] = {}
-        last_utterance: dict[str, int] = {}
-        recent: dict[str, deque[float]] = {v: deque(maxlen=RECENT_ANSWERS) for v in request.vowels}
-        closest: dict[str, float] = {}
+        body, voice = session.brain.body, session.brain.config.voice
+        answers: dict[str, list[tuple[int, _Heard]]] = {v: [] for v in request.vowels}
+        last_hl: dict[str, dict[str, float] | None] = {v: None for v in request.vowels}
+        first: dict[str, tuple[int, int] | None] = {v: None for v in request.vowels}
         bar = tqdm(total=request.max_ticks, desc="training", unit="tick", disable=not progress, leave=False)
         bar.update(session.brain.tick_count)
         while session.brain.tick_count < request.max_ticks:
             report = session.step()
             bar.update(1)
             judgement = report.judgement
-            if judgement is not None:
-                last_action[judgement.vowel] = report.result.action
-                last_utterance[judgement.vowel] = report.result.utterance_id
-                ratio = judgement.judged_distance / session.teacher.start_distance(judgement.vowel)
-                recent[judgement.vowel].append(ratio)
-                closest[judgement.vowel] = min(ratio, closest.get(judgement.vowel, np.inf))
-                if judgement.converged and converged_at[judgement.vowel] is None:
-                    converged_at[judgement.vowel] = report.result.tick
-                    bar.set_postfix_str(f"{sum(t is not None for t in converged_at.values())}/{len(converged_at)} vowels")
-            if request.stop_when_converged and all(t is not None for t in converged_at.values()):
+            if judgement is None or judgement.vowel not in answers:
+                continue
+            heard = _hear_answer(report.result.audio, body.sample_rate, voice, judgement.vowel)
+            answers[judgement.vowel].append((report.result.tick, heard))
+            last_hl[judgement.vowel] = report.result.hl
+            if heard.ok and first[judgement.vowel] is None:
+                first[judgement.vowel] = (report.result.tick, len(answers[judgement.vowel]))
+                bar.set_postfix_str(f"{sum(f is not None for f in first.values())}/{len(first)} vowels learned")
+            if request.stop_when_converged and all(_held(answers[v], report.result.tick) for v in request.vowels):
                 break
         bar.close()
         session.checkpoint()
         store.end_session(session.session_id)
-        body = session.brain.body
-        vowels: dict[str, Any] = {}
-        for vowel in request.vowels:
-            action = last_action.get(vowel)
-            if action is None:
-                vowels[vowel] = {"converged_at": None, "hl": None, "formants": [None, None, None],
-                                 "recent_ratio": None, "closest_ratio": None}
-                continue
-            audio = body.utter(action, seed=last_utterance[vowel])
-            vowels[vowel] = {
-                "converged_at": converged_at[vowel],
-                "hl": body.hl_values(action),
-                "formants": measure_formants(audio, body.sample_rate, count=3),
-                "recent_ratio": float(np.median(recent[vowel])),
-                "closest_ratio": closest[vowel],
-            }
-        return {"robot": session.robot_id, "ticks": session.brain.tick_count, "vowels": vowels}
+        last_tick = session.brain.tick_count - 1
+        vowels = {v: {**_vowel_summary(answers[v], first[v], last_tick), "hl": last_hl[v]} for v in request.vowels}
+        silent = sum(1 for v in request.vowels for _, h in answers[v] if h.formants is None)
+        return {"robot": session.robot_id, "ticks": session.brain.tick_count, "voice": voice,
+                "learner": session.brain.config.learner, "silent": silent,
+                "answers": sum(len(a) for a in answers.values()), "vowels": vowels}

@@ -26,7 +26,7 @@ import plotly.io as pio
 
 from babbler.body import Body
 from babbler.mouth import VOICE_NAMES, VOWEL_KEYS, get_vowel
-from babbler.paths import SHARED_DIR
+from babbler.mouth.peterson_barney import PB_TOKENS_JSON
 from babbler.report import figures
 from babbler.report.data import (
     ContextPath,
@@ -49,7 +49,6 @@ from babbler.store.records import Robot, Session
 
 __all__ = ["FIGURE_IDS", "NothingToReport", "ReportData", "build_report", "collect_report", "write_report"]
 
-PB_TOKENS_JSON = SHARED_DIR / "pb_tokens.json"
 PLOTLY_CONFIG = {"displaylogo": False, "responsive": True, "toImageButtonOptions": {"format": "png", "scale": 2}}
 
 

@@ -25,6 +25,7 @@ import numpy as np
 from babbler.acoustics import measure_formants
 from babbler.body import Body
 from babbler.mouth import VOWEL_KEYS, from_unit, render, repair
+from babbler.mouth.peterson_barney import PBTokens, pb_tokens_from_document
 from babbler.store.records import ACTION_DIM, REWARD_VALUE
 from babbler.teachers import CONVERGENCE_FACTOR
 
@@ -226,51 +227,6 @@ def thin(indices: np.ndarray, max_points: int) -> np.ndarray:
     return indices[keep]
 
 
-@dataclass(frozen=True)
-class PBTokens:
-    """Peterson & Barney's (1952) per-token formants.
-
-    Attributes:
-        speakers: (n,) object: "man", "woman" or "child".
-        vowels: (n,) object: Babbler's vowel keys ("a", "iy", …).
-        ipa: (n,) object: IPA symbols.
-        f1: (n,) float64, Hz.
-        f2: (n,) float64, Hz.
-    """
-
-    speakers: np.ndarray
-    vowels: np.ndarray
-    ipa: np.ndarray
-    f1: np.ndarray
-    f2: np.ndarray
-
-
-def pb_tokens_from_document(document: Mapping[str, Any]) -> PBTokens:
-    """Read the parsed ``shared/pb_tokens.json`` (``columns``, ``types``, ``tokens``) into :class:`PBTokens`.
-
-    Raises:
-        ValueError: a column is missing.
-    """
-    columns = list(document["columns"])
-    missing = {"type", "vowel", "ipa", "f1", "f2"} - set(columns)
-    if missing:
-        raise ValueError(f"pb_tokens: missing column(s) {', '.join(sorted(missing))}")
-    tokens = document["tokens"]
-    types = document.get("types", {})
-
-    def column(name: str) -> list[Any]:
-        position = columns.index(name)
-        return [token[position] for token in tokens]
-
-    return PBTokens(
-        speakers=_objects(types.get(code, code) for code in column("type")),
-        vowels=_objects(column("vowel")),
-        ipa=_objects(column("ipa")),
-        f1=np.array(column("f1"), dtype=np.float64),
-        f2=np.array(column("f2"), dtype=np.float64),
-    )
-
-
 def start_distances(vowels: Iterable[str], voice: str) -> dict[str, float]:
     """``{vowel: distance}`` from ``voice``'s rest posture to each vowel's target, in the unit HL box.
 
@@ -293,4 +249,4 @@ def measure_action(action: np.ndarray, voice: str, *, seed: int = 0) -> list[flo
     """
     hl = from_unit(repair(action))
     audio = render(hl, voice, sample_rate=MEASURE_SAMPLE_RATE, duration=1.0, seed=int(seed) % 2**32)
-    return measure_formants(audio, MEASURE_SAMPLE_RATE, count=3)
+    return measure_formants(audio, MEASURE_SAMPLE_RATE)

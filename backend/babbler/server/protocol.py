@@ -149,7 +149,8 @@ class TickState(_Message):
     best action after this tick (what it would say if asked now: a bisection learner's cut
     moves cross the target, so ``distance`` zigzags while this falls). ``formants`` are the
     utterance's F1–F3 (Hz, LPC). ``nearest_vowel`` … ``vowel_bark``: which of the five vowels the
-    utterance is nearest to, from the F1 and F2 the synthesizer set (Bark, Traunmüller 1990).
+    utterance sounds like and how far it is from each (:mod:`babbler.perceived_vowel`: measured
+    F1-F3, Bark, identification against Peterson & Barney).
     """
 
     type: Literal["state"] = "state"
@@ -172,11 +173,13 @@ class TickState(_Message):
     reward_balance: int = Field(0, description="good minus bad, all session")
     contexts: int = Field(0, description="contexts known")
     nearest_vowel: Vowel | None = Field(None, description=(
-        "the core vowel the utterance is nearest to, in Bark, in the robot's voice (babbler.perceived_vowel)"))
-    nearest_bark: float | None = Field(None, description="its distance (Bark) to that vowel's target")
+        "the core vowel the utterance sounds like in the robot's voice: the one it is identified as, else the "
+        "nearest (babbler.perceived_vowel)"))
+    nearest_bark: float | None = Field(None, description="its distance (Bark, mean over F1-F3) to that vowel's target")
     closeness: Literal["close", "near", "far"] | None = Field(None, description=(
-        "that distance in words: close (<= 1 Bark), near (<= 2), far"))
-    vowel_bark: dict[str, float] | None = Field(None, description="distance (Bark) to each core vowel's target")
+        "in words: close (learned: <= 1 Bark and identified as it), near (<= 2 Bark), far"))
+    vowel_bark: dict[str, float] | None = Field(None, description=(
+        "distance (Bark, mean over F1-F3) to each core vowel's target"))
 
 
 class RewardAck(_Message):

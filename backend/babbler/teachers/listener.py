@@ -1,6 +1,6 @@
 """The perceptual listener: judges an utterance by its sound alone.
 
-It tracks F1-F3 in ``utterance.audio`` (:func:`~babbler.teachers.formants.track_formants`;
+It tracks F1-F3 in ``utterance.audio`` (:func:`~babbler.acoustics.heard_formants`:
 the median of each formant over the frames where all three were found) and measures the
 weighted Euclidean distance to its target in Bark (Traunmüller 1990; vowel distances are
 closer to Euclidean in Bark F1-F3 than in Hz, and F1/F2 dominate,
@@ -22,22 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from babbler.teachers.formants import track_formants
+from babbler.acoustics import heard_formants
 from babbler.teachers.metrics import bark_distance
 from babbler.teachers.port import Utterance
 
 SILENT_DISTANCE = 40.0
-
-
-def heard_formants(audio: np.ndarray | None, sample_rate: int) -> np.ndarray | None:
-    """(3,) Hz, the median F1-F3 over the complete frames of ``audio``; None if there is none."""
-    if audio is None:
-        return None
-    tracks = track_formants(audio, sample_rate)
-    complete = tracks[~np.isnan(tracks).any(axis=1)]
-    if complete.shape[0] == 0:
-        return None
-    return np.median(complete, axis=0)
 
 
 def _check_weights(weights: Sequence[float]) -> np.ndarray:
@@ -77,7 +66,11 @@ class ListenerPercept:
 
     def distance(self, utterance: Utterance) -> float:
         """Bark distance of ``utterance``'s sound to the target; :data:`SILENT_DISTANCE` if nothing is heard."""
-        heard = heard_formants(utterance.audio, utterance.sample_rate)
+        return self.distance_of(utterance.audio, utterance.sample_rate)
+
+    def distance_of(self, audio: np.ndarray | None, sample_rate: int) -> float:
+        """Bark distance of the sound ``audio`` (at ``sample_rate`` Hz) to the target; see :meth:`distance`."""
+        heard = heard_formants(audio, sample_rate)
         if heard is None:
             return SILENT_DISTANCE
         return bark_distance(heard, self.target, self.weights)

@@ -42,6 +42,7 @@ import numpy as np
 from babbler.body import Body
 from babbler.teachers.channel import NoisyChannel
 from babbler.teachers.judge import TriStateJudge
+from babbler.teachers.listener import ListenerPercept
 from babbler.teachers.port import Reward, Utterance
 
 CONVERGENCE_FACTOR = 20.0
@@ -355,7 +356,38 @@ class ListeningTeacher(Stage2Teacher):
         return self.start_listening_distance[vowel]
 
 
-TEACHERS: dict[str, type[Teacher]] = {"stage1": Stage1Teacher, "stage2": Stage2Teacher, "listening": ListeningTeacher}
+class ListenerTeacher(Stage2Teacher):
+    """The perceptual listener of the teacher family, teaching the whole robot by ear.
+
+    It prompts like stage 2 and judges an answer by the Bark distance of its tracked F1-F3
+    to those of the vowel's target rendered in the robot's own voice
+    (:class:`~babbler.teachers.listener.ListenerPercept`); it never reads HL parameters.
+    ``D0`` is the rest posture's distance, so the ST-1 bar starts at half of it.
+    """
+
+    name = "listener"
+
+    def __init__(self, body: Body, vowels: tuple[str, ...], seed: int = 0, error: float = 0.0,
+                 abstain: float = 0.0, delay: float = 0.0, prompt_voice: str | None = None,
+                 variation: float = 0.015) -> None:
+        super().__init__(body, vowels, seed, error, abstain, delay, prompt_voice, variation)
+        self.percepts = {v: ListenerPercept.from_audio(body.utter(self.targets[v], seed=0), body.sample_rate)
+                         for v in self.vowels}
+        rest = body.utter(body.rest_action, seed=0)
+        self.start_bark_distance = {v: self._bark(rest, v) for v in self.vowels}
+
+    def _bark(self, audio: np.ndarray, vowel: str) -> float:
+        return self.percepts[vowel].distance_of(audio, self.body.sample_rate)
+
+    def _judged_distance(self, action: np.ndarray, audio: np.ndarray, vowel: str) -> float:
+        return self._bark(audio, vowel)
+
+    def _judged_start(self, vowel: str) -> float:
+        return self.start_bark_distance[vowel]
+
+
+TEACHERS: dict[str, type[Teacher]] = {"stage1": Stage1Teacher, "stage2": Stage2Teacher, "listening": ListeningTeacher,
+                                      "listener": ListenerTeacher}
 
 
 def create_teacher(name: str, body: Body, vowels: tuple[str, ...], **options: Any) -> Teacher:

@@ -1,4 +1,4 @@
-"""The formant tracker and the perceptual listener, against the synthesizer's set formants and Praat."""
+"""The perceptual listener: Bark distance of what it hears, silence, weights, the box voice."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 
 from babbler.mouth import VOWEL_KEYS, hl_space, hl_to_kl, render, vowel_target
 from babbler.teachers.box_voice import BoxVoice
-from babbler.teachers.formants import track_formants
-from babbler.teachers.listener import SILENT_DISTANCE, ListenerPercept, heard_formants
+from babbler.acoustics import heard_formants
+from babbler.teachers.listener import SILENT_DISTANCE, ListenerPercept
 from babbler.teachers.metrics import bark_distance
 from babbler.teachers.port import Utterance
 
@@ -18,44 +18,6 @@ RATE = 11025
 def _vowel(key: str, voice: str) -> tuple[np.ndarray, np.ndarray]:
     hl = vowel_target(key, voice)
     return render(hl, voice, sample_rate=RATE, duration=0.3, seed=0), np.array(hl_to_kl(hl, voice).formants[:3])
-
-
-@pytest.mark.parametrize("key", VOWEL_KEYS)
-def test_tracked_formants_of_the_mans_vowels_are_within_5_percent_of_the_set_ones(key):
-    audio, set_formants = _vowel(key, "man")
-    heard = heard_formants(audio, RATE)
-    assert heard is not None
-    assert np.all(np.abs(heard / set_formants - 1) < 0.05), (heard, set_formants)
-
-
-@pytest.mark.parametrize("voice", ["woman", "child"])
-@pytest.mark.parametrize("key", VOWEL_KEYS)
-def test_f2_and_f3_are_within_5_percent_in_higher_voices(key, voice):
-    # F1 of high vowels sits within two harmonics of f0 in these voices, where LPC is known to
-    # be pulled towards a harmonic; F2 and F3 are not.
-    audio, set_formants = _vowel(key, voice)
-    heard = heard_formants(audio, RATE)
-    assert np.all(np.abs(heard[1:] / set_formants[1:] - 1) < 0.05), (heard, set_formants)
-
-
-@pytest.mark.parametrize("key", VOWEL_KEYS)
-def test_tracker_agrees_with_praat_on_the_mans_vowels(key):
-    parselmouth = pytest.importorskip("parselmouth")
-    audio, _ = _vowel(key, "man")
-    formant = parselmouth.Sound(audio.astype(np.float64), RATE).to_formant_burg(maximum_formant=5000.0)
-    times = np.linspace(0.05, 0.25, 11)
-    praat = np.array([np.nanmedian([formant.get_value_at_time(k, t) for t in times]) for k in (1, 2, 3)])
-    assert np.all(np.abs(heard_formants(audio, RATE) / praat - 1) < 0.05), praat
-
-
-def test_tracker_shape_and_silence():
-    tracks = track_formants(np.zeros(RATE // 2, dtype=np.float32), RATE)
-    assert tracks.shape == (48, 3) and np.all(np.isnan(tracks))
-    assert track_formants(np.zeros(10), RATE).shape == (0, 3)
-    with pytest.raises(ValueError, match="finite"):
-        track_formants(np.array([0.0, np.nan] * 200), RATE)
-    with pytest.raises(ValueError, match="sample_rate"):
-        track_formants(np.zeros(400), 0)
 
 
 def test_listener_distance_is_bark_distance_and_silence_is_far_but_finite():

@@ -28,6 +28,16 @@ import numpy as np
 from babbler.learners.base import Label, Learner, Repair, check_flag
 from babbler.learners.preference.channel import LABEL_INDEX
 from babbler.learners.preference.particles import ComparisonPosterior
+from babbler.learners.preference.prior import WindowPrior
+
+
+# A person who stays silent or keeps saying None / Bad is not rewarding the sound: after this many
+# labelled utterances without a Good the learner searches wider (issue: a robot never settles on a
+# sound its teacher does not reward), its least move doubling every SEARCH_AFTER more, up to
+# _SEARCH_MAX box units; a Good ends the drought.
+SEARCH_AFTER = 10
+_SEARCH_MAX = 0.25
+_SEARCH_BASE = 0.02
 
 
 class PreferenceLearner(Learner):
@@ -50,13 +60,20 @@ class PreferenceLearner(Learner):
         default: under label noise the fit chases the noise (``docs/decisions/preference-learner.md``).
     tempering : bool, default False
         Temper the likelihood by the SafeBayes learning rate (:data:`.particles.ETAS`).
+    prior_width : tuple of ``dim`` floats in (0, 1], optional
+        Half-widths of a :class:`~.prior.WindowPrior` around ``start`` (box units). None (the
+        default) keeps the uniform prior; a body that babbles near its rest posture gives one
+        (:mod:`babbler.brain.babbling`).
+    prior_mass : float in (0, 1), default 0.9
+        The window's share of the prior (with ``prior_width``).
     """
 
     name = "preference"
 
     def __init__(self, dim: int, start: np.ndarray, seed: int, repair: Repair | None = None, *,
                  particles: int = 800, max_comparisons: int = 400, candidates: int = 24,
-                 trust: float = 1.5, learn_metric: bool = False, tempering: bool = False) -> None:
+                 trust: float = 1.5, learn_metric: bool = False, tempering: bool = False,
+                 prior_width: tuple[float, ...] | None = None, prior_mass: float = 0.9) -> None:
         super().__init__(dim, start, seed, repair)
         for option, value, low in (("particles", particles, 50), ("max_comparisons", max_comparisons, 10),
                                    ("candidates", candidates, 1)):
@@ -69,14 +86,18 @@ class PreferenceLearner(Learner):
         self.rng = np.random.default_rng(self.seed)
         self.learn_metric = check_flag("learn_metric", learn_metric)
         self.tempering = check_flag("tempering", tempering)
-        self.posterior = ComparisonPosterior(self.dim, self.n_particles, self.max_comparisons, self.rng)
+        self.prior_width = None if prior_width is None else tuple(float(w) for w in np.ravel(prior_width))
+        self.prior_mass = prior_mass
+        prior = None if self.prior_width is None else WindowPrior(self.start, np.array(self.prior_width), prior_mass)
+        self.posterior = ComparisonPosterior(self.dim, self.n_particles, self.max_comparisons, self.rng, prior)
         self.posterior.learn_metric, self.posterior.tempering = self.learn_metric, self.tempering
         self.previous = self.start.copy()
+        self.drought = 0  # labelled utterances since the last Good
 
     def options(self) -> dict[str, Any]:
         return {"particles": self.n_particles, "max_comparisons": self.max_comparisons,
                 "candidates": self.n_candidates, "trust": self.trust, "learn_metric": self.learn_metric,
-                "tempering": self.tempering}
+                "tempering": self.tempering, "prior_width": self.prior_width, "prior_mass": self.prior_mass}
 
     # ----------------------------------------------------------- the round
     def _candidates(self) -> np.ndarray:
@@ -97,8 +118,31 @@ class PreferenceLearner(Learner):
         candidates = np.vstack([near, mean])
         return np.clip(candidates, 0.0, 1.0)
 
+    def search_radius(self) -> float:
+        """The least move (box units) from the previous utterance while no Good has come; 0 otherwise."""
+        if self.drought < SEARCH_AFTER:
+            return 0.0
+        base = max(_SEARCH_BASE, 2.0 * self.posterior.tie_width())
+        return float(min(_SEARCH_MAX, base * 2.0 ** ((self.drought - SEARCH_AFTER) / SEARCH_AFTER)))
+
+    def _pushed_out(self, candidates: np.ndarray, radius: float) -> np.ndarray:
+        """``candidates`` moved away from the previous utterance to at least ``radius`` (box units)."""
+        offsets = candidates - self.previous
+        norms = np.linalg.norm(offsets, axis=1, keepdims=True)
+        still = norms[:, 0] < 1e-12
+        offsets[still] = self.rng.standard_normal((int(still.sum()), self.dim))
+        norms = np.linalg.norm(offsets, axis=1, keepdims=True)
+        return np.clip(self.previous + offsets * np.maximum(1.0, radius / norms), 0.0, 1.0)
+
     def _propose(self) -> np.ndarray:
+        radius = self.search_radius()
+        if radius > 0.0:
+            # The posterior is sure of a point the teacher does not praise: let it spread as far as
+            # the comparisons allow before choosing, so the choice can be informative again.
+            self.posterior.widen(radius)
         candidates = self._candidates()
+        if radius > 0.0:
+            candidates = self._pushed_out(candidates, radius)
         if self.repair is not None:
             candidates = np.array([np.clip(self.repair(c), 0.0, 1.0) for c in candidates])
         shares, distance = self.posterior.candidate_outlook(candidates, self.previous)
@@ -113,6 +157,7 @@ class PreferenceLearner(Learner):
     def _feedback(self, x: np.ndarray, label: Label) -> None:
         if label is not None:
             self.posterior.add(self.previous, x, LABEL_INDEX[label])
+            self.drought = 0 if label == "good" else self.drought + 1
         self.previous = x
 
     def best(self) -> np.ndarray:
@@ -122,9 +167,10 @@ class PreferenceLearner(Learner):
     # ----------------------------------------------------------- persistence
     def _state(self) -> dict[str, Any]:
         return {"rng": self.rng.bit_generator.state, "previous": self.previous.copy(),
-                "posterior": self.posterior.state_dict()}
+                "posterior": self.posterior.state_dict(), "drought": self.drought}
 
     def _load_state(self, state: dict[str, Any]) -> None:
         self.rng.bit_generator.state = state["rng"]
         self.previous = np.asarray(state["previous"], dtype=np.float64)
         self.posterior.load_state_dict(state["posterior"])
+        self.drought = int(state.get("drought", 0))  # states saved before the drought rule had none

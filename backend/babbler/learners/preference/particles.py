@@ -9,8 +9,8 @@ teacher's just-noticeable difference, unknown and inferred with ``t``. The learn
 
     L(t, tau) = prod_k C[bin_k(t, tau), label_k]
 
-The prior is uniform over the box for ``t`` (its bounds are all the learner knows) and
-log-uniform over :data:`TAU_RANGE` for ``tau``. It is held as ``n`` weighted particles; when
+The prior is uniform over the box for ``t`` (its bounds are all the learner knows), or a
+:class:`~.prior.WindowPrior` its owner gives, and log-uniform over :data:`TAU_RANGE` for ``tau``. It is held as ``n`` weighted particles; when
 their effective sample size falls below half they are resampled and moved by a few random-walk
 Metropolis sweeps on the exact ``L`` (resample-move, Gilks & Berzuini 2001, JRSS B 63), the
 proposal's covariance taken from the particles themselves. Weights are importance ratios
@@ -26,6 +26,7 @@ import numpy as np
 
 from babbler.learners.preference.channel import BINS, LabelChannel
 from babbler.learners.preference.metric import fit_metric, whitening
+from babbler.learners.preference.prior import WindowPrior
 
 _MCMC_SWEEPS = 3
 # Learning rates (likelihood powers) the posterior may take, and the discount of their scores.
@@ -63,6 +64,8 @@ class ComparisonPosterior:
         drifting teacher be followed.
     rng : numpy.random.Generator
         Drives resampling and the Metropolis moves.
+    prior : WindowPrior or None
+        The target's prior; None is uniform over the box.
 
     Attributes
     ----------
@@ -74,13 +77,15 @@ class ComparisonPosterior:
         Normalised importance weights.
     """
 
-    def __init__(self, dim: int, particles: int, max_comparisons: int, rng: np.random.Generator) -> None:
+    def __init__(self, dim: int, particles: int, max_comparisons: int, rng: np.random.Generator,
+                 prior: WindowPrior | None = None) -> None:
         n = int(particles)
         self.dim = int(dim)
         self.max_comparisons = int(max_comparisons)
         self.rng = rng
+        self.prior = prior
         self.channel = LabelChannel()
-        self.points = rng.random((n, self.dim))
+        self.points = rng.random((n, self.dim)) if prior is None else prior.sample(n, rng)
         self.log_tau = rng.uniform(*_LOG_TAU, n)
         self.base = np.zeros(n)                      # log L each particle was drawn under
         # Each comparison's p and x, as rows of ``utterances``: one utterance is usually the x of one
@@ -229,14 +234,21 @@ class ComparisonPosterior:
         if np.log(weights @ np.exp(gain - gain.max())) + gain.max() <= _METRIC_EVIDENCE:
             self.whiten, self.bins = old_whiten, old_bins
 
-    def _resample_move(self) -> None:
+    def widen(self, radius: float) -> None:
+        """If the target's spread is below ``radius`` (box units), resample-move with proposals at least that
+        wide, so the particles spread wherever the comparisons do not rule them out."""
+        if self.spread() < radius:
+            self._resample_move(floor=radius ** 2 / self.dim)
+
+    def _resample_move(self, floor: float = 0.0) -> None:
         n = len(self.points)
         positions = (self.rng.random() + np.arange(n)) / n
         picks = np.minimum(np.searchsorted(np.cumsum(self.weights), positions), n - 1)
         joint = np.column_stack([self.points, self.log_tau])
         # The floor keeps a cloud that has shrunk onto one point able to move again when the
         # answers say it is wrong; without it the proposals (and then the utterances) froze.
-        chol = np.linalg.cholesky(_covariance(joint, self.weights) + _COVARIANCE_FLOOR * np.eye(self.dim + 1))
+        chol = np.linalg.cholesky(_covariance(joint, self.weights)
+                                  + max(_COVARIANCE_FLOOR, floor) * np.eye(self.dim + 1))
         joint, bins, loglik = joint[picks], self.bins[picks], self.loglik[picks]
         for _ in range(_MCMC_SWEEPS):
             # A few proposals are long jumps, so an over-confident cloud can still find mass it left behind.
@@ -246,7 +258,11 @@ class ComparisonPosterior:
                       & (proposal[:, -1] >= _LOG_TAU[0]) & (proposal[:, -1] <= _LOG_TAU[1]))
             new_bins = self._bins_of(proposal[:, :-1], proposal[:, -1])
             new_loglik = self._loglik(new_bins)
-            accept = inside & (np.log(self.rng.random(n)) < self.eta * (new_loglik - loglik))
+            log_ratio = self.eta * (new_loglik - loglik)
+            if self.prior is not None:
+                clipped = np.clip(proposal[:, :-1], 0.0, 1.0)  # outside the box is refused by `inside` anyway
+                log_ratio = log_ratio + self.prior.log_density(clipped) - self.prior.log_density(joint[:, :-1])
+            accept = inside & (np.log(self.rng.random(n)) < log_ratio)
             joint[accept], bins[accept], loglik[accept] = proposal[accept], new_bins[accept], new_loglik[accept]
             # Robbins-Monro nudge of the step towards the acceptance rate that mixes best.
             self.step_scale = float(np.clip(self.step_scale * np.exp(0.5 * (accept.mean() - _TARGET_ACCEPT)),

@@ -29,7 +29,7 @@ import numpy as np
 from babbler.brain.brain import RewardOutcome, TickResult
 from babbler.brain.clock import RealClock
 from babbler.brain.progress import Progress
-from babbler.perceived_vowel import nearest_vowel
+from babbler.perceived_vowel import hear
 from babbler.brain.session import Pacing, TeachingSession
 from babbler.server.live.replay import restore_brain
 from babbler.server.live.views import ActionPCA, log_spectrum, teacher_target, utterance_formants
@@ -414,9 +414,8 @@ class LiveSession:
             spectrum = log_spectrum(tick.audio, self.body.sample_rate)
         judgement = tick.judgement
         estimate = view["estimate_distance"]
-        heard = None
-        if tick.audio is not None and tick.hl is not None:
-            heard = nearest_vowel(tick.hl["f1"], tick.hl["f2"], self.robot.voice)
+        hearing = None if tick.audio is None else hear(tick.audio, self.body.sample_rate, self.robot.voice)
+        heard = None if hearing is None else hearing.vowel
         return TickState(
             tick=tick.tick,
             time=round(tick.time - self.opened_at, 4),
@@ -436,10 +435,10 @@ class LiveSession:
             rewards=view["rewards"],
             reward_balance=view["reward_balance"],
             contexts=view["contexts"],
-            nearest_vowel=None if heard is None else heard.vowel,
-            nearest_bark=None if heard is None else round(heard.distance, 3),
-            closeness=None if heard is None else heard.closeness,
-            vowel_bark=None if heard is None else {k: round(v, 3) for k, v in heard.distances.items()},
+            nearest_vowel=heard,
+            nearest_bark=None if heard is None else round(hearing.distances[heard], 3),
+            closeness=None if heard is None else hearing.closeness_to(heard),
+            vowel_bark=None if heard is None else {k: round(v, 3) for k, v in hearing.distances.items()},
         )
 
     # --------------------------------------------------------- page actions

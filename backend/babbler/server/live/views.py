@@ -48,7 +48,7 @@ def utterance_formants(audio: np.ndarray, sample_rate: int) -> list[float | None
     if audio.size > keep:
         start = (audio.size - keep) // 2
         audio = audio[start : start + keep]
-    return [None if f is None else round(f, 1) for f in measure_formants(audio, sample_rate, count=3)]
+    return [None if f is None else round(f, 1) for f in measure_formants(audio, sample_rate)]
 
 
 class ActionPCA:

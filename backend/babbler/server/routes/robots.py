@@ -125,7 +125,7 @@ def _newborn(store: Store, access: Access, name: str, learner: str, voice: str, 
     seed = secrets.randbelow(2**31) if seed is None else seed
     config = BrainConfig(learner=learner, voice=voice, seed=seed)
     brain = Brain.create(config)
-    robot_id = store.create_robot(name, learner=learner, voice=voice, config=config.to_dict())
+    robot_id = store.create_robot(name, learner=config.learner, voice=voice, config=config.to_dict())
     try:
         store.save_checkpoint(robot_id, 0, checkpoint_tree(brain.state_dict()))
         token = access.issue(robot_id)
