@@ -32,7 +32,7 @@ from babbler.brain.progress import Progress
 from babbler.perceived_vowel import hear
 from babbler.brain.session import Pacing, TeachingSession
 from babbler.server.live.replay import restore_brain
-from babbler.server.live.views import ActionPCA, log_spectrum, teacher_target, utterance_formants
+from babbler.server.live.views import ActionPCA, log_spectrum, teacher_target
 from babbler.server.metrics import Metrics
 from babbler.server.protocol import (
     KIND_PROMPT,
@@ -408,13 +408,13 @@ class LiveSession:
         action = tick.action
         if action is not None:
             self.pca.add(action)
-        formants = spectrum = None
+        formants = spectrum = hearing = None
         if tick.audio is not None:
-            formants = utterance_formants(tick.audio, self.body.sample_rate)
+            hearing = hear(tick.audio, self.body.sample_rate, self.robot.voice)
+            formants = [None, None, None] if hearing.formants is None else [round(f, 1) for f in hearing.formants]
             spectrum = log_spectrum(tick.audio, self.body.sample_rate)
         judgement = tick.judgement
         estimate = view["estimate_distance"]
-        hearing = None if tick.audio is None else hear(tick.audio, self.body.sample_rate, self.robot.voice)
         heard = None if hearing is None else hearing.vowel
         return TickState(
             tick=tick.tick,

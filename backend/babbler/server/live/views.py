@@ -18,7 +18,6 @@ SPECTRUM_BINS = 128
 SPECTRUM_TOP_HZ = 5512.5  # Nyquist of 11025 Hz
 # The central 0.1 s of a (static) vowel: 8 LPC frames give F1-F3 within ~3 % of the central 0.4 s, for
 # a fifth of the time (this runs once per tick of every live robot).
-_FORMANT_SECONDS = 0.1
 _DB_FLOOR = -120.0
 
 
@@ -42,13 +41,9 @@ def log_spectrum(audio: np.ndarray, sample_rate: int, bins: int = SPECTRUM_BINS)
 
 
 def utterance_formants(audio: np.ndarray, sample_rate: int) -> list[float | None]:
-    """F1-F3 (Hz, LPC, :func:`babbler.acoustics.measure_formants`) of the central 0.1 s of a vowel."""
-    audio = np.asarray(audio, dtype=np.float64)
-    keep = int(_FORMANT_SECONDS * sample_rate)
-    if audio.size > keep:
-        start = (audio.size - keep) // 2
-        audio = audio[start : start + keep]
-    return [None if f is None else round(f, 1) for f in measure_formants(audio, sample_rate)]
+    """F1-F3 (Hz, to 0.1) of a vowel, as every part of Babbler measures them (:func:`babbler.acoustics.measure_formants`)."""
+    return [None if f is None else round(f, 1) for f in measure_formants(np.asarray(audio, dtype=np.float64),
+                                                                          sample_rate)]
 
 
 class ActionPCA:
