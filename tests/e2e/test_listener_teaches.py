@@ -2,8 +2,8 @@
 harness, :mod:`babbler.bench.pageloop`), at a fast pacing and for at most a minute.
 
 It hears the PCM the page played (captured at its AudioBufferSourceNodes), presses the page's Good /
-None / Bad buttons a moment after each sound ends, and stops once an utterance it heard was within
-1 Bark of /i/ and the page's own progress tile for /i/ showed it within 1 Bark.
+None / Bad buttons a moment after each sound ends, and stops once an utterance it heard was learned as /i/
+(within 1 Bark and heard as /i/, babbler.perceived_vowel) and the page's own progress tile showed it within 1 Bark.
 """
 
 from __future__ import annotations
@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 from playwright.sync_api import Page
 
-from babbler.bench.pageloop import WITHIN_BARK, Manner, PagePacing, Press, teach_vowel
+from babbler.bench.pageloop import Manner, PagePacing, Press, teach_vowel
+from babbler.perceived_vowel import LEARNED_BARK
 
 SECONDS = 60.0
 # Turn-taking: the robot speaks as soon as the press has landed; a quicker person than the bench's.
@@ -20,7 +21,7 @@ MANNER = Manner(hesitation=(0.1, 0.3))
 
 
 def reached(press: Press) -> bool:
-    return press.distance <= WITHIN_BARK and press.page_bark is not None and press.page_bark <= WITHIN_BARK
+    return press.learned and press.page_bark is not None and press.page_bark <= LEARNED_BARK
 
 
 def test_the_listener_teaches_i_through_the_page(page: Page, watch, shot) -> None:
@@ -35,7 +36,7 @@ def test_the_listener_teaches_i_through_the_page(page: Page, watch, shot) -> Non
     pressed = [p for p in run.presses if p.label != "unpressed"]
     assert all(p.named_id == p.heard_id is not None for p in pressed), [(p.heard_id, p.named_id) for p in pressed]
     assert all(p.status == "applied" for p in pressed[:-1]), summary["acks"]
-    assert summary["first_within_s"] is not None, f"no utterance within 1 Bark of /i/ in {SECONDS:.0f} s: {summary}"
+    assert summary["first_within_s"] is not None, f"no utterance learned as /i/ in {SECONDS:.0f} s: {summary}"
     assert any(reached(p) for p in run.presses), "the page's progress tile showed an utterance within 1 Bark"
-    assert run.strip["best"] is not None and run.strip["best"] <= WITHIN_BARK, run.strip
+    assert run.strip["best"] is not None and run.strip["best"] <= LEARNED_BARK, run.strip
     watch.assert_clean()

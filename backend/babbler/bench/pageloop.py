@@ -35,15 +35,15 @@ from typing import Any
 import numpy as np
 from scipy.signal import resample_poly
 
-from babbler.perceived_vowel import CLOSENESS_BARK, nearest_vowel
-from babbler.teachers.listener import ListenerPercept, heard_formants
+from babbler.perceived_vowel import hear
+from babbler.teachers.listener import ListenerPercept
 from babbler.teachers.port import Utterance
 from babbler.teachers.rules import ComparativeRule
 
 #: The rate the listener hears at (Hz): the robot's own, for which the formant tracker's LPC order is set.
 LISTEN_RATE = 11025
 #: Bark: within this of the target the vowel is "within 1 Bark" (the page's "close" band).
-WITHIN_BARK = CLOSENESS_BARK["close"]
+
 #: A vowel is held when at least this share of the last minute's utterances is within 1 Bark / heard as itself.
 HOLD_SHARE = 0.8
 HOLD_WINDOW_S = 60.0
@@ -182,10 +182,11 @@ class Manner:
 class Judged:
     """What the listener made of one sound."""
 
-    distance: float  # Bark F1-F3 to the target (listener.SILENT_DISTANCE when nothing was heard)
+    distance: float  # the listener's own: Bark F1-F3 to the target (listener.SILENT_DISTANCE when nothing was heard)
     formants: tuple[float, float, float] | None  # Hz, the heard F1-F3
-    nearest: str | None  # the vowel the heard F1, F2 is nearest to (in the robot's voice)
-    nearest_bark: float | None
+    nearest: str | None  # the vowel it sounds like (babbler.perceived_vowel, in the robot's voice)
+    nearest_bark: float | None  # the one criterion's distance to that vowel (mean Bark over F1-F3)
+    learned: bool  # learned as the taught vowel by the one criterion (babbler.perceived_vowel)
     label: str
 
 
@@ -194,6 +195,8 @@ class PageListener:
 
     Parameters
     ----------
+    vowel : str
+        The vowel taught (what "learned" is judged against).
     target : Sound
         The target vowel as the page played it (*Hear the target*).
     voice : str
@@ -203,24 +206,24 @@ class PageListener:
         Hesitations and undecided presses.
     """
 
-    def __init__(self, target: Sound, voice: str, manner: Manner, rng: np.random.Generator) -> None:
+    def __init__(self, vowel: str, target: Sound, voice: str, manner: Manner, rng: np.random.Generator) -> None:
         self.percept = ListenerPercept.from_audio(target.audio, LISTEN_RATE)
-        self.voice, self.manner, self.rng = voice, manner, rng
+        self.vowel, self.voice, self.manner, self.rng = vowel, voice, manner, rng
         self.rule: ComparativeRule | None = None
 
     def judge(self, sound: Sound) -> Judged:
         """Hear ``sound``: its distance, nearest vowel and the label to press."""
         distance = self.percept.distance(Utterance(sound.seq, np.empty(0), sound.audio, LISTEN_RATE))
-        heard = heard_formants(sound.audio, LISTEN_RATE)
-        match = None if heard is None else nearest_vowel(float(heard[0]), float(heard[1]), self.voice)
+        hearing = hear(sound.audio, LISTEN_RATE, self.voice)
+        heard, match = hearing.formants, hearing.vowel
         if self.rule is None:
             self.rule = ComparativeRule(distance, jnd=self.manner.jnd, absolute=True)
         label = self.rule.judge(distance)
         if self.rng.random() < self.manner.undecided:
             label = "none"
         return Judged(round(float(distance), 3), None if heard is None else tuple(round(float(f), 1) for f in heard),
-                      None if match is None else match.vowel, None if match is None else round(match.distance, 3),
-                      label)
+                      match, None if match is None else round(hearing.distances[match], 3),
+                      hearing.learned(self.vowel), label)
 
     def hesitation(self) -> float:
         """Seconds from the end of a sound to the press."""
@@ -239,6 +242,7 @@ class Press:
     label: str
     formants: tuple[float, float, float] | None
     cut: bool
+    learned: bool = False  # learned as the taught vowel (babbler.perceived_vowel)
     page_bark: float | None = None  # what the page's progress tile showed for it ("now", Bark from the vowel)
     heard_id: int | None = None  # the utterance the page said it played (probe), when matched
     named_id: int | None = None  # the utterance the page's click named
@@ -259,12 +263,12 @@ class VowelRun:
     strip: dict[str, float | None] = field(default_factory=dict)  # the page's progress tile: now / best (Bark)
 
     def summary(self) -> dict[str, Any]:
-        """Time to the first utterance within 1 Bark, and the last minute's shares within 1 Bark and heard
-        as itself (see :data:`HOLD_SHARE`)."""
-        within = [p for p in self.presses if p.distance <= WITHIN_BARK]
-        itself = [p for p in self.presses if p.distance <= WITHIN_BARK and p.nearest == self.vowel]
+        """Time to the first utterance learned (:mod:`babbler.perceived_vowel`: within 1 Bark of the vowel and
+        heard as it), and the last minute's shares learned and heard as itself (see :data:`HOLD_SHARE`)."""
+        within = [p for p in self.presses if p.learned]
+        itself = within
         last = [p for p in self.presses if p.t >= self.seconds - HOLD_WINDOW_S]
-        share_within = _share(last, lambda p: p.distance <= WITHIN_BARK)
+        share_within = _share(last, lambda p: p.learned)
         share_itself = _share(last, lambda p: p.nearest == self.vowel)
         labels = {label: sum(p.label == label for p in self.presses) for label in ("good", "none", "bad")}
         return {
@@ -396,7 +400,7 @@ def teach_vowel(page: Any, vowel: str, seconds: float, manner: Manner, rng: np.r
     robot_id, voice = _create_robot(page, f"Listener {vowel} {time.time_ns() % 10**9}")
     page.get_by_test_id("mic-off").click()
     target = _hear_target(page, ear, vowel)
-    listener = PageListener(target, voice, manner, rng)
+    listener = PageListener(vowel, target, voice, manner, rng)
     ear.poll()
     t0 = ear.page_now()  # from the press on Start: every utterance the page plays from then on is heard
     _start(page, pacing)
@@ -414,7 +418,7 @@ def teach_vowel(page: Any, vowel: str, seconds: float, manner: Manner, rng: np.r
                 page.get_by_test_id(f"reward-{judged.label}").click()
             press = Press(round((sound.ended_at - t0) / 1000.0, 3), judged.distance, judged.nearest,
                           judged.nearest_bark, judged.label if newest else "unpressed", judged.formants, sound.cut,
-                          shown)
+                          judged.learned, shown)
             presses.append(press)
             starts.append(sound.started_at)
             if on_press is not None:
