@@ -2,10 +2,11 @@
 
 The page follows chapter 6 of Joshi (2003):
 
-1. the convergence curve of each vowel (thesis Figs 6.3/6.4) — :func:`figures.convergence_figure`;
+1. how each answer to each vowel sounds, and when the vowel was learned (thesis Figs 6.3/6.4;
+   "learned" as :mod:`babbler.perceived_vowel` defines it) — :func:`figures.learning_figure`;
 2. the trajectory of the actions in their first two principal components (Fig. 6.6) —
    :func:`figures.pca_figure`;
-3. the learned vowels on the F1–F2 chart over Peterson & Barney's speakers (Fig. 6.1) —
+3. the final answers on the F1–F2 chart over Peterson & Barney's speakers (Fig. 6.1) —
    :func:`figures.formant_figure`.
 
 Modules: :mod:`.data` (store rows → arrays, pure), :mod:`.pca`, :mod:`.figures` (one function
@@ -24,21 +25,25 @@ from pathlib import Path
 import numpy as np
 import plotly.io as pio
 
+from babbler.acoustics import measure_formants
 from babbler.body import Body
+from babbler.brain.training import HOLD_TICKS
 from babbler.mouth import VOICE_NAMES, VOWEL_KEYS, get_vowel
 from babbler.mouth.peterson_barney import PB_TOKENS_JSON
+from babbler.perceived_vowel import LEARNED_BARK, reference_formants
 from babbler.report import figures
 from babbler.report.data import (
+    MAX_HEARD_PER_VOWEL,
     ContextPath,
-    ConvergenceCurve,
+    Hearings,
+    LearningCurve,
     PBTokens,
     Utterances,
     context_paths,
-    convergence_curves,
     final_answers,
-    measure_action,
+    hear_answers,
+    learning_curves,
     pb_tokens_from_document,
-    start_distances,
     utterances_from_rows,
 )
 from babbler.report.figures import FIGURE_IDS, LearnedPoint
@@ -60,30 +65,49 @@ class NothingToReport(ValueError):
 class ReportData:
     """Everything the page shows, read from the store.
 
-    Attributes:
-        robot, sessions: the robot and its teaching sessions.
-        logged_ticks: ticks in the log (silent ones included).
-        utterances: the spoken ticks.
-        vowels: the vowels taught (targets met or listed in a session's config), in
-            :data:`babbler.mouth.VOWEL_KEYS` order, unknown ones after.
-        curves: one convergence curve per vowel (or per context without a target).
-        paths: the actions of each context.
-        pca: the 2-D PCA of all uttered actions (unit box).
-        targets: ``{vowel: (10,) unit-box target}`` for the robot's voice.
-        rest: (10,) the robot's rest posture.
-        best: ``{context id: (10,)}`` the learners' best actions at the newest checkpoint.
-        checkpoint_tick: the tick of that checkpoint, or None.
-        learned: the learned vowels on the formant chart.
-        pb: Peterson & Barney's tokens.
-        notes: warnings for the reader.
+    Attributes
+    ----------
+    robot : Robot
+    sessions : list of Session
+        The robot's teaching sessions.
+    logged_ticks : int
+        Ticks in the log (silent ones included).
+    utterances : Utterances
+        The spoken ticks.
+    hearings : Hearings
+        How the answers sound against the vowels the teacher wanted.
+    vowels : tuple of str
+        The vowels taught (targets met or listed in a session's config), in
+        :data:`babbler.mouth.VOWEL_KEYS` order, unknown ones after.
+    curves : list of LearningCurve
+        One per vowel (or per context without a target).
+    paths : list of ContextPath
+        The actions of each context.
+    pca : PCA
+        The 2-D PCA of all uttered actions (unit box).
+    targets : dict of str to ndarray, shape (10,)
+        Unit-box targets for the robot's voice.
+    rest : ndarray, shape (10,)
+        The robot's rest posture.
+    best : dict of int to ndarray, shape (10,)
+        The learners' best actions at the newest checkpoint, per context id.
+    checkpoint_tick : int or None
+        The tick of that checkpoint.
+    learned : list of LearnedPoint
+        The final answers on the formant chart.
+    pb : PBTokens
+        Peterson & Barney's tokens.
+    notes : list of str
+        Warnings for the reader.
     """
 
     robot: Robot
     sessions: list[Session]
     logged_ticks: int
     utterances: Utterances
+    hearings: Hearings
     vowels: tuple[str, ...]
-    curves: list[ConvergenceCurve]
+    curves: list[LearningCurve]
     paths: list[ContextPath]
     pca: PCA
     targets: dict[str, np.ndarray]
@@ -96,11 +120,14 @@ class ReportData:
 
 
 def collect_report(store: Store, robot_id: int, *, pb_tokens: Path = PB_TOKENS_JSON) -> ReportData:
-    """Read what the report shows about robot ``robot_id``.
+    """Read what the report shows about robot ``robot_id``, and hear its answers (:func:`.data.hear_answers`).
 
-    Raises:
-        NotFoundError: the robot does not exist.
-        NothingToReport: it has not uttered anything yet, or has a voice the mouth does not know.
+    Raises
+    ------
+    NotFoundError
+        The robot does not exist.
+    NothingToReport
+        It has not uttered anything yet, or has a voice the mouth does not know.
     """
     robot = store.get_robot(robot_id)
     if robot.voice not in VOICE_NAMES:
@@ -113,7 +140,7 @@ def collect_report(store: Store, robot_id: int, *, pb_tokens: Path = PB_TOKENS_J
     vowels = _taught_vowels(utterances, sessions)
     known = [v for v in vowels if v in VOWEL_KEYS]
     body = Body(robot.voice)
-    curves = convergence_curves(utterances, start_distances(known, robot.voice))
+    hearings = hear_answers(utterances, robot.voice, last_tick=int(rows[-1]["tick"]))
     targets = {v: body.target_action(v) for v in known}
     best, checkpoint_tick, notes = _best_actions(store, robot_id)
     learned = []
@@ -122,22 +149,25 @@ def collect_report(store: Store, robot_id: int, *, pb_tokens: Path = PB_TOKENS_J
         if vowel not in finals:
             continue
         index = finals[vowel]
-        f1, f2, _ = measure_action(utterances.actions[index], robot.voice, seed=int(utterances.ids[index]))
+        if hearings.heard[index]:
+            f1, f2 = (None if np.isnan(f) else float(f) for f in hearings.formants[index, :2])
+        else:  # a vowel the mouth has no target for: measured, but not judged
+            f1, f2, _ = measure_formants(body.utter(utterances.actions[index], seed=int(utterances.seeds[index])),
+                                         body.sample_rate)
         target = target_measured = None
         if vowel in targets:
             nominal = get_vowel(vowel).targets[robot.voice]
             target = (nominal["f1"], nominal["f2"])
-            m1, m2, _ = measure_action(targets[vowel], robot.voice, seed=0)
-            target_measured = (m1, m2) if m1 is not None and m2 is not None else None
+            target_measured = reference_formants(vowel, robot.voice)[:2]
         learned.append(LearnedPoint(vowel, (f1, f2) if f1 is not None and f2 is not None else None, target,
                                     target_measured, int(utterances.ticks[index])))
         if f1 is None or f2 is None:
-            notes.append(f"The final answer to {figures.vowel_label(vowel)} has no measurable F1/F2 (too quiet?).")
+            notes.append(f"The final answer to {figures.vowel_label(vowel)} is silent: no formants were heard.")
     with pb_tokens.open(encoding="utf-8") as handle:
         pb = pb_tokens_from_document(json.load(handle))
     return ReportData(
-        robot=robot, sessions=sessions, logged_ticks=len(rows), utterances=utterances, vowels=vowels,
-        curves=curves, paths=context_paths(utterances), pca=fit_pca(utterances.actions, n_components=2),
+        robot=robot, sessions=sessions, logged_ticks=len(rows), utterances=utterances, hearings=hearings,
+        vowels=vowels, curves=learning_curves(utterances, hearings), paths=context_paths(utterances), pca=fit_pca(utterances.actions, n_components=2),
         targets=targets, rest=np.array(body.rest_action), best=best, checkpoint_tick=checkpoint_tick,
         learned=learned, pb=pb, notes=notes,
     )
@@ -174,9 +204,12 @@ def _best_actions(store: Store, robot_id: int) -> tuple[dict[int, np.ndarray], i
 def build_report(store: Store, robot_id: int) -> str:
     """The report page of robot ``robot_id`` as one HTML document (plotly.js inline; no network needed).
 
-    Raises:
-        NotFoundError: the robot does not exist.
-        NothingToReport: it has not uttered anything yet.
+    Raises
+    ------
+    NotFoundError
+        The robot does not exist.
+    NothingToReport
+        It has not uttered anything yet.
     """
     return render_report(collect_report(store, robot_id))
 
@@ -192,19 +225,20 @@ def write_report(store: Store, robot_id: int, path: str | Path) -> Path:
 
 def render_report(data: ReportData) -> str:
     """The HTML page for already collected :class:`ReportData`."""
-    convergence = figures.convergence_figure(data.curves, data.utterances)
+    learning = figures.learning_figure(data.curves, data.utterances)
     trajectory = figures.pca_figure(data.utterances, data.paths, data.pca, targets=data.targets, rest=data.rest,
-                                    best=data.best)
+                                    best=data.best, bark=data.hearings.bark)
     formants = figures.formant_figure(data.pb, data.learned, voice=data.robot.voice)
     divs = [
         pio.to_html(figure, include_plotlyjs=number == 0, full_html=False, div_id=figure_id, config=PLOTLY_CONFIG)
-        for number, (figure_id, figure) in enumerate(zip(FIGURE_IDS, (convergence, trajectory, formants)))
+        for number, (figure_id, figure) in enumerate(zip(FIGURE_IDS, (learning, trajectory, formants)))
     ]
     robot = data.robot
     sections = [
-        Section(FIGURE_IDS[0], "Convergence per vowel (thesis Figs 6.3, 6.4)", divs[0], _convergence_caption(data)),
+        Section(FIGURE_IDS[0], "Learning per vowel, by how the answers sound (thesis Figs 6.3, 6.4)", divs[0],
+                _learning_caption(data)),
         Section(FIGURE_IDS[1], "Trajectory of the actions (thesis Fig. 6.6)", divs[1], _trajectory_caption(data)),
-        Section(FIGURE_IDS[2], "Learned vowels on the formant chart (thesis Fig. 6.1)", divs[2],
+        Section(FIGURE_IDS[2], "Final answers on the formant chart (thesis Fig. 6.1)", divs[2],
                 _formant_caption(data)),
     ]
     return render_page(
@@ -243,48 +277,78 @@ def _facts(data: ReportData) -> list[tuple[str, str]]:
 
 
 def _summary(data: ReportData) -> Table | None:
-    learned = {point.vowel: point for point in data.learned}
+    finals = {point.vowel: point for point in data.learned}
     rows = []
     for curve in data.curves:
         if curve.vowel is None:
             continue
-        point = learned.get(curve.vowel)
-        final = f"{curve.values[-1]:.4f}" if curve.kind == "distance" else "–"
-        level = f"{curve.level:.4f}" if curve.level is not None else "–"
+        point = finals.get(curve.vowel)
         rows.append([
             figures.vowel_label(curve.vowel),
-            str(len(curve.ticks)),
-            "–" if curve.converged_at is None else str(curve.converged_at),
-            final,
-            level,
+            str(curve.answers),
+            "–" if curve.learned_at is None else str(curve.learned_at),
+            _now(curve, data.hearings.recent_after),
             _pair(point.learned if point else None),
-            _pair(point.target if point else None),
+            _target(point),
         ])
     if not rows:
         return None
-    headers = ("vowel", "answers", "converged at tick", "final distance", "convergence level",
-               "learned F1, F2 (Hz)", "target F1, F2 (Hz)")
+    headers = ("vowel", "answers", "learned at tick", "now", "last answer F1, F2 (Hz)", "target F1, F2 (Hz)")
     return Table(headers, rows)
+
+
+def _now(curve: LearningCurve, recent_after: int) -> str:
+    """Median Bark of the recent answers, then the last one's Bark and what it is heard as."""
+    if curve.kind != "bark" or curve.recent_bark is None:
+        return "–"
+    recent = max(int(np.count_nonzero(curve.ticks > recent_after)), 1)
+    median = "silent" if np.isinf(curve.recent_bark) else f"{curve.recent_bark:.2f} Bark"
+    last = "silent" if curve.heard_now is None else \
+        f"{curve.values[-1]:.2f} Bark, heard as {figures.vowel_label(curve.heard_now)}"
+    return f"{median} (median of the last {recent}); last answer {last}"
 
 
 def _pair(values: tuple[float, float] | None) -> str:
     return "–" if values is None else f"{values[0]:.0f}, {values[1]:.0f}"
 
 
-def _convergence_caption(data: ReportData) -> list[str]:
+def _target(point: LearnedPoint | None) -> str:
+    if point is None or point.target is None:
+        return "–"
+    said = f" (said {_pair(point.target_measured)})" if point.target_measured is not None else ""
+    return _pair(point.target) + said
+
+
+def _learning_caption(data: ReportData) -> list[str]:
+    group = {"man": "men", "woman": "women", "child": "children"}[data.robot.voice]
     paragraphs = [
-        "Each panel follows one vowel the teacher asked for. Every marker is one answer of the robot: its "
-        "Euclidean distance to the vowel's target in the unit box of the ten HL controls (each control scaled "
-        "to [0, 1]), shaped and coloured by the reward it received (▲ Good, ■ None, ▼ Bad, ○ no reward "
-        "applied). "
-        "The dashed line is the thesis's convergence level (§6.1): a 20-fold reduction of the start distance, "
-        "from the robot's rest posture to the target. The vertical axis is logarithmic, so steady progress "
-        "shows as a straight descent (compare Joshi 2003, Figs 6.3 and 6.4).",
+        "Each panel follows one vowel the teacher asked for. Every marker is one answer of the robot, rendered "
+        "again as the robot said it and heard the way babbler train and the teaching page hear it: F1–F3 "
+        "measured by linear prediction; the distance is the mean over F1–F3 of the difference in Bark (one Bark "
+        "is about one critical band of hearing) to the vowel's target spoken by the same mouth; and the answer "
+        f"is identified as the most likely vowel among Peterson & Barney's (1952) {group}. "
+        f"An answer is learned when it is within {LEARNED_BARK:g} Bark (dashed line) and heard as the vowel "
+        "(docs/learning.md, section “What learned means”): learned answers are filled markers, the others open. "
+        "Shape and colour give the reward (▲ Good, ■ None, ▼ Bad, ● no reward applied). Crosses on the "
+        f"{figures.BARK_CAP:g}-Bark line are silent answers (nothing vowel-like was heard); answers farther than "
+        f"{figures.BARK_CAP:g} Bark are drawn on that line too. A panel's title gives the tick of the first "
+        f"learned answer; the summary's “now” is the median over the answers of the last {HOLD_TICKS} ticks, "
+        "the window babbler train holds a vowel over.",
     ]
+    thinned = [curve for curve in data.curves if curve.kind == "bark" and len(curve.ticks) < curve.answers]
+    if thinned:
+        counts = ", ".join(f"{len(c.ticks)} of the {c.answers} answers to {figures.vowel_label(c.vowel)}"
+                           for c in thinned)
+        paragraphs.append(
+            f"Hearing costs a render and a formant track per answer, so at most {MAX_HEARD_PER_VOWEL} answers per "
+            f"vowel are heard: every answer of the last {HOLD_TICKS} ticks and an even spread of the older ones. "
+            f"Heard here: {counts}. “Learned at tick” is then the first learned answer among those heard; "
+            "the true first may be a little earlier.")
     if any(curve.kind == "balance" for curve in data.curves):
         paragraphs.append(
-            "Panels without a distance (a human teacher, whose target is not known as HL values) show the "
-            "running balance of rewards instead, Good minus Bad: the curve rises while the teacher is pleased.")
+            "Panels without a vowel to hear the answers against (a human teacher who did not tag the vowel it "
+            "wanted) show the running balance of rewards instead, Good minus Bad: the curve rises while the "
+            "teacher is pleased.")
     return paragraphs
 
 
@@ -297,8 +361,7 @@ def _trajectory_caption(data: ReportData) -> list[str]:
         f"loadings). Each context (a situation the robot recognises, such as one teacher prompt) has its own "
         f"learner: its answers are joined in time order and fade from pale (old) to solid (new); the large ringed "
         f"dot is its last answer. Stars are the vowels' targets for a {data.robot.voice}'s voice projected into the "
-        f"same plane; the black square is the voice's rest posture, from which the start distance of the "
-        f"convergence level is measured. Points that are close here may still differ in the eight hidden "
+        f"same plane; the black square is the voice's rest posture, where every learner starts. Points that are close here may still differ in the eight hidden "
         f"dimensions (compare Joshi 2003, Fig. 6.6, right).",
     ]
     if data.best:
@@ -317,9 +380,9 @@ def _formant_caption(data: ReportData) -> list[str]:
         "right, close vowels at the top and open vowels at the bottom, roughly where the tongue is.",
         f"Small dots are the single tokens of Peterson & Barney's (1952) {group}: coloured for the vowels taught, "
         f"grey for the others (the other speaker groups can be switched on in the legend). Open "
-        f"circles are the targets (the PB means for a {voice}, shared/vowels.json). Large dots are the learned "
-        f"vowels: the robot's final answer to each vowel, synthesised again and measured by linear prediction "
-        f"(LPC), with an arrow to its target. Crosses are the targets themselves spoken by the robot's mouth and "
+        f"circles are the targets (the PB means for a {voice}, shared/vowels.json). Large dots are the robot's "
+        f"final answer to each vowel, synthesised again and measured by linear prediction (LPC), with an arrow "
+        f"to its target; whether it counts as learned is in the summary and the first figure. Crosses are the targets themselves spoken by the robot's mouth and "
         f"measured the same way: the gap between a cross and its circle is the synthesiser's and the "
         f"measurement's own bias, not a learning error.",
     ]

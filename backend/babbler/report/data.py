@@ -1,16 +1,17 @@
-"""What the report plots, as arrays: pure functions over the store's rows.
+"""What the report plots, as arrays: pure functions over the store's rows (and one that listens).
 
 - :func:`utterances_from_rows` — :meth:`~babbler.store.Store.utterance_history` rows → :class:`Utterances`;
-- :func:`convergence_curves` — one :class:`ConvergenceCurve` per vowel (thesis Figs 6.3/6.4);
+- :func:`hear_answers` — how each answer sounds against the vowel the teacher wanted
+  (:mod:`babbler.perceived_vowel`): Bark distance, the vowel it is heard as, learned or not;
+- :func:`learning_curves` — one :class:`LearningCurve` per vowel (thesis Figs 6.3/6.4);
 - :func:`context_paths` — the actions of each context in tick order (Fig. 6.6);
 - :func:`final_answers` — the last utterance answering each vowel (the "learned vowel");
-- :func:`pb_tokens_from_document` — ``shared/pb_tokens.json`` → :class:`PBTokens` (Fig. 6.1);
-- :func:`start_distances`, :func:`measure_action` — the two helpers that need the mouth.
+- :func:`pb_tokens_from_document` — ``shared/pb_tokens.json`` → :class:`PBTokens` (Fig. 6.1).
 
-Distances are Euclidean in the unit HL box ``[0, 1]^10``, the synthetic teachers'
-convergence measure; the ST-1 convergence level of a vowel is its start distance (the
-robot's rest posture to the vowel's target) divided by
-:data:`~babbler.teachers.CONVERGENCE_FACTOR` (20, thesis §6.1).
+"Learned" is the one criterion of :mod:`babbler.perceived_vowel` (``docs/learning.md``, "What
+learned means"): an answer is learned when its measured F1-F3 are within
+:data:`~babbler.perceived_vowel.LEARNED_BARK` (mean Bark) of the vowel's target in the robot's
+voice and it is identified as that vowel.
 """
 
 from __future__ import annotations
@@ -22,26 +23,28 @@ from typing import Any, Literal
 
 import numpy as np
 
-from babbler.acoustics import measure_formants
 from babbler.body import Body
-from babbler.mouth import VOWEL_KEYS, from_unit, render, repair
+from babbler.brain.training import HOLD_TICKS
+from babbler.mouth import VOWEL_KEYS
 from babbler.mouth.peterson_barney import PBTokens, pb_tokens_from_document
+from babbler.perceived_vowel import hear
 from babbler.store.records import ACTION_DIM, REWARD_VALUE
-from babbler.teachers import CONVERGENCE_FACTOR
 
 __all__ = [
     "LABEL_SCORES",
-    "ConvergenceCurve",
+    "MAX_HEARD_PER_VOWEL",
     "ContextPath",
+    "Hearings",
+    "LearningCurve",
     "PBTokens",
     "Utterances",
+    "answers_to_hear",
     "context_paths",
-    "convergence_curves",
     "final_answers",
-    "measure_action",
+    "hear_answers",
+    "learning_curves",
     "pb_tokens_from_document",
     "reward_balance",
-    "start_distances",
     "thin",
     "utterances_from_rows",
     "vowel_groups",
@@ -50,24 +53,38 @@ __all__ = [
 LABEL_SCORES: dict[str | None, int] = {**REWARD_VALUE, None: 0}
 """What each reward adds to the running balance (None: no reward was applied)."""
 
-MEASURE_SAMPLE_RATE = 11025  # Hz, the body's native rate
+MAX_HEARD_PER_VOWEL = 1500
+"""At most this many answers per vowel are rendered and heard (each costs a render and an LPC track)."""
 
 
 @dataclass(frozen=True)
 class Utterances:
     """The robot's spoken ticks (silent ones left out), as parallel arrays in tick order.
 
-    Attributes:
-        ids: (n,) int64 utterance ids.
-        ticks: (n,) int64 tick indices.
-        context_ids: (n,) int64 context ids, -1 where the tick had none.
-        actions: (n, 10) float64 actions in the unit box.
-        targets: (n,) object: the vowel the teacher wanted, or None.
-        distances: (n,) float64 distance to the target in the unit HL box, NaN when unknown.
-        rewards: (n,) object: the applied, not undone reward label ("good"/"none"/"bad"), or None.
+    Attributes
+    ----------
+    ids : ndarray, shape (n,), int64
+        Utterance row ids in the store.
+    seeds : ndarray, shape (n,), int64
+        The brain's utterance ids, the seeds their audio was rendered with: the k-th spoken tick of
+        the robot is utterance k (:class:`~babbler.brain.brain.Brain` counts from 1 and only when it
+        speaks), so the history must start at the robot's first tick.
+    ticks : ndarray, shape (n,), int64
+        Tick indices.
+    context_ids : ndarray, shape (n,), int64
+        Context ids, -1 where the tick had none.
+    actions : ndarray, shape (n, 10), float64
+        Actions in the unit box.
+    targets : ndarray, shape (n,), object
+        The vowel the teacher wanted (a synthetic teacher's vowel, a human teacher's vowel tag), or None.
+    distances : ndarray, shape (n,), float64
+        The teacher's own distance to the target as logged (unit HL box), NaN when unknown.
+    rewards : ndarray, shape (n,), object
+        The applied, not undone reward label ("good"/"none"/"bad"), or None.
     """
 
     ids: np.ndarray
+    seeds: np.ndarray
     ticks: np.ndarray
     context_ids: np.ndarray
     actions: np.ndarray
@@ -87,6 +104,7 @@ def utterances_from_rows(rows: Iterable[Mapping[str, Any]]) -> Utterances:
     spoken = [row for row in rows if row["action"] is not None]
     return Utterances(
         ids=np.array([row["id"] for row in spoken], dtype=np.int64),
+        seeds=np.arange(1, len(spoken) + 1, dtype=np.int64),
         ticks=np.array([row["tick"] for row in spoken], dtype=np.int64),
         context_ids=np.array([-1 if row["context_id"] is None else row["context_id"] for row in spoken],
                              dtype=np.int64),
@@ -127,22 +145,140 @@ def reward_balance(rewards: Sequence[str | None]) -> np.ndarray:
     return np.cumsum([float(LABEL_SCORES[label]) for label in rewards], dtype=np.float64)
 
 
-@dataclass(frozen=True)
-class ConvergenceCurve:
-    """One panel of the convergence figure.
+def answers_to_hear(ticks: np.ndarray, max_count: int, recent_after: int) -> np.ndarray:
+    """Which of one vowel's answers to hear: every one after tick ``recent_after``, an even spread of the rest.
 
-    Attributes:
-        key: the vowel, or ``"context N"`` for utterances with no known target.
-        vowel: the vowel key, or None.
-        indices: (m,) indices into the :class:`Utterances` the curve was made from.
-        ticks: (m,) int64.
-        values: (m,) float64: distance to the target (``kind == "distance"``) or the running
-            reward balance good − bad (``kind == "balance"``, when some distance is unknown,
-            as with a human teacher).
-        rewards: (m,) object reward labels (or None).
-        kind: "distance" or "balance".
-        level: the ST-1 convergence level (start distance / 20), or None.
-        converged_at: the first tick with ``values <= level``, or None.
+    Parameters
+    ----------
+    ticks : ndarray, shape (m,), int
+        The answers' ticks, ascending.
+    max_count : int >= 1
+        At most this many positions in all; the newest answers come first when they alone exceed it.
+    recent_after : int
+        Answers at later ticks are all kept (the window the "now" of the summary is taken over).
+
+    Returns
+    -------
+    ndarray, shape (k,), int64
+        Ascending positions into ``ticks``, ``k <= max_count``; the first answer is kept when the budget
+        leaves room for older answers.
+    """
+    count = len(ticks)
+    recent = min(int(np.count_nonzero(np.asarray(ticks) > recent_after)), max_count)
+    older, budget = count - recent, max_count - recent
+    if older <= budget:
+        kept_older = np.arange(older)
+    elif budget <= 0:
+        kept_older = np.zeros(0, dtype=np.int64)
+    else:
+        kept_older = np.unique(np.round(np.linspace(0, older - 1, budget)).astype(np.int64))
+    return np.concatenate([kept_older, np.arange(older, count)]).astype(np.int64)
+
+
+@dataclass(frozen=True)
+class Hearings:
+    """How the answers sound against the vowel the teacher wanted, parallel to :class:`Utterances` (n,).
+
+    Attributes
+    ----------
+    heard : ndarray, shape (n,), bool
+        Rendered and heard: the utterance has a target the mouth knows and was not thinned out.
+    bark : ndarray, shape (n,), float64
+        Mean Bark over F1-F3 to the target in the robot's voice; ``inf`` when nothing vowel-like
+        was heard (silence), NaN when not heard.
+    heard_as : ndarray, shape (n,), object
+        The vowel key it is identified as, or None (silent or not heard).
+    learned : ndarray, shape (n,), bool
+        Within :data:`~babbler.perceived_vowel.LEARNED_BARK` of the target and identified as it.
+    formants : ndarray, shape (n, 3), float64
+        Measured F1-F3 (Hz); NaN where silent or not heard.
+    recent_after : int
+        Every answer after this tick was heard (none thinned out).
+    """
+
+    heard: np.ndarray
+    bark: np.ndarray
+    heard_as: np.ndarray
+    learned: np.ndarray
+    formants: np.ndarray
+    recent_after: int
+
+
+def hear_answers(
+    utterances: Utterances,
+    voice: str,
+    *,
+    last_tick: int | None = None,
+    max_per_vowel: int = MAX_HEARD_PER_VOWEL,
+    recent_ticks: int = HOLD_TICKS,
+) -> Hearings:
+    """Render each answer as the robot said it and hear it against its target (:func:`~babbler.perceived_vowel.hear`).
+
+    Each action is rendered by ``Body(voice).utter(action, seed)`` with the utterance's seed
+    (:attr:`Utterances.seeds`), so the audio is the one the teacher heard. Utterances without a
+    target, or with one the mouth does not know, are not heard. Per vowel at most
+    ``max_per_vowel`` answers are heard (:func:`answers_to_hear`): all those of the last
+    ``recent_ticks`` ticks up to ``last_tick`` (default: the last utterance's), an even spread of
+    the older ones. Cost: one render and one LPC track per answer heard.
+    """
+    count = len(utterances)
+    heard = np.zeros(count, dtype=bool)
+    bark = np.full(count, np.nan)
+    heard_as = _objects([None] * count)
+    learned = np.zeros(count, dtype=bool)
+    formants = np.full((count, 3), np.nan)
+    if last_tick is None:
+        last_tick = int(utterances.ticks.max()) if count else 0
+    recent_after = int(last_tick) - recent_ticks
+    body = Body(voice)
+    for vowel, indices in vowel_groups(utterances).items():
+        if vowel not in VOWEL_KEYS:
+            continue
+        for index in indices[answers_to_hear(utterances.ticks[indices], max_per_vowel, recent_after)]:
+            audio = body.utter(utterances.actions[index], seed=int(utterances.seeds[index]))
+            hearing = hear(audio, body.sample_rate, voice, (vowel,))
+            distance = hearing.distance_to(vowel)
+            heard[index] = True
+            bark[index] = np.inf if distance is None else distance
+            heard_as[index] = hearing.heard_as
+            learned[index] = hearing.learned(vowel)
+            if hearing.formants is not None:
+                formants[index] = hearing.formants
+    return Hearings(heard, bark, heard_as, learned, formants, recent_after)
+
+
+@dataclass(frozen=True)
+class LearningCurve:
+    """One panel of the learning figure: a vowel's answers as heard, or a reward balance.
+
+    Attributes
+    ----------
+    key : str
+        The vowel, or ``"context N"`` for utterances with no known target.
+    vowel : str or None
+        The vowel key, or None.
+    indices : ndarray, shape (m,), int64
+        Indices into the :class:`Utterances` drawn (for ``"bark"``: the answers heard).
+    ticks : ndarray, shape (m,), int64
+    values : ndarray, shape (m,), float64
+        ``kind == "bark"``: Bark to the target (``inf``: silent); ``kind == "balance"`` (no target, or
+        none heard): the running reward balance good − bad.
+    rewards : ndarray, shape (m,), object
+        Reward labels (or None).
+    kind : {"bark", "balance"}
+    answers : int
+        Utterances in the group, heard or not (``answers >= m``).
+    learned : ndarray, shape (m,), bool
+        Which answers were learned (all False for a balance).
+    heard_as : ndarray, shape (m,), object
+        The vowel each answer is identified as, or None.
+    learned_at : int or None
+        The tick of the first learned answer heard.
+    recent_bark : float or None
+        Median Bark of the answers after :attr:`Hearings.recent_after` (the last one if none); ``inf``
+        when most were silent.
+    heard_now : str or None
+        What the last answer is heard as (None: silent, or a balance).
     """
 
     key: str
@@ -151,18 +287,24 @@ class ConvergenceCurve:
     ticks: np.ndarray
     values: np.ndarray
     rewards: np.ndarray
-    kind: Literal["distance", "balance"]
-    level: float | None
-    converged_at: int | None
+    kind: Literal["bark", "balance"]
+    answers: int
+    learned: np.ndarray
+    heard_as: np.ndarray
+    learned_at: int | None
+    recent_bark: float | None
+    heard_now: str | None
 
 
-def convergence_curves(utterances: Utterances, start: Mapping[str, float]) -> list[ConvergenceCurve]:
-    """One :class:`ConvergenceCurve` per vowel answered, then one per context for untargeted utterances.
+def learning_curves(utterances: Utterances, hearings: Hearings) -> list[LearningCurve]:
+    """One :class:`LearningCurve` per vowel answered, then one per context for untargeted utterances.
 
-    Args:
-        utterances: the robot's utterances.
-        start: ``{vowel: start distance}`` in the unit HL box (see :func:`start_distances`);
-            a vowel missing here gets no convergence level.
+    Parameters
+    ----------
+    utterances : Utterances
+        The robot's utterances.
+    hearings : Hearings
+        :func:`hear_answers` of ``utterances``; a vowel none of whose answers was heard gets a balance.
     """
     groups: list[tuple[str, str | None, np.ndarray]] = [
         (vowel, vowel, indices) for vowel, indices in vowel_groups(utterances).items()
@@ -173,18 +315,21 @@ def convergence_curves(utterances: Utterances, start: Mapping[str, float]) -> li
         groups.append((f"context {context_id}" if context_id >= 0 else "no context", None, indices))
     curves = []
     for key, vowel, indices in groups:
-        distances = utterances.distances[indices]
-        rewards = utterances.rewards[indices]
-        ticks = utterances.ticks[indices]
-        if len(indices) and np.all(np.isfinite(distances)):
-            kind: Literal["distance", "balance"] = "distance"
-            values = distances
-            level = start[vowel] / CONVERGENCE_FACTOR if vowel in start else None
-        else:
-            kind, values, level = "balance", reward_balance(rewards), None
-        reached = np.flatnonzero(values <= level) if level is not None else np.array([], dtype=np.int64)
-        converged_at = int(ticks[reached[0]]) if len(reached) else None
-        curves.append(ConvergenceCurve(key, vowel, indices, ticks, values, rewards, kind, level, converged_at))
+        heard = indices[hearings.heard[indices]]
+        if vowel is None or len(heard) == 0:
+            curves.append(LearningCurve(
+                key, vowel, indices, utterances.ticks[indices], reward_balance(utterances.rewards[indices]),
+                utterances.rewards[indices], "balance", len(indices), np.zeros(len(indices), dtype=bool),
+                _objects([None] * len(indices)), None, None, None))
+            continue
+        ticks, values, learned = utterances.ticks[heard], hearings.bark[heard], hearings.learned[heard]
+        recent = ticks > hearings.recent_after
+        recent[-1] = True
+        first = np.flatnonzero(learned)
+        curves.append(LearningCurve(
+            key, vowel, heard, ticks, values, utterances.rewards[heard], "bark", len(indices), learned,
+            hearings.heard_as[heard], int(ticks[first[0]]) if len(first) else None,
+            float(np.median(values[recent])), hearings.heard_as[heard[-1]]))
     return curves
 
 
@@ -192,10 +337,14 @@ def convergence_curves(utterances: Utterances, start: Mapping[str, float]) -> li
 class ContextPath:
     """The actions one context's learner uttered.
 
-    Attributes:
-        context_id: the context (-1: utterances logged without one).
-        indices: (m,) indices into the :class:`Utterances`, in tick order.
-        vowel: the target this context answered most often, or None.
+    Attributes
+    ----------
+    context_id : int
+        The context (-1: utterances logged without one).
+    indices : ndarray, shape (m,), int64
+        Indices into the :class:`Utterances`, in tick order.
+    vowel : str or None
+        The target this context answered most often.
     """
 
     context_id: int
@@ -225,28 +374,3 @@ def thin(indices: np.ndarray, max_points: int) -> np.ndarray:
         return indices
     keep = np.unique(np.round(np.linspace(0, len(indices) - 1, max_points)).astype(np.int64))
     return indices[keep]
-
-
-def start_distances(vowels: Iterable[str], voice: str) -> dict[str, float]:
-    """``{vowel: distance}`` from ``voice``'s rest posture to each vowel's target, in the unit HL box.
-
-    The same start distance the synthetic teachers use; vowels the mouth does not know are left out.
-    """
-    body = Body(voice)
-    return {
-        vowel: float(np.linalg.norm(body.target_action(vowel) - body.rest_action))
-        for vowel in vowels
-        if vowel in VOWEL_KEYS
-    }
-
-
-def measure_action(action: np.ndarray, voice: str, *, seed: int = 0) -> list[float | None]:
-    """F1, F2, F3 (Hz, None where not found) of one second of ``voice`` saying ``action`` (10,).
-
-    The utterance is rendered as the robot said it (seed = its utterance id) and measured by
-    linear prediction (:func:`babbler.acoustics.measure_formants`). An infeasible action is
-    first moved to the nearest feasible one (:func:`babbler.mouth.repair`), as the brain does.
-    """
-    hl = from_unit(repair(action))
-    audio = render(hl, voice, sample_rate=MEASURE_SAMPLE_RATE, duration=1.0, seed=int(seed) % 2**32)
-    return measure_formants(audio, MEASURE_SAMPLE_RATE)

@@ -1,7 +1,7 @@
 """The report's three figures, one function each, returning :class:`plotly.graph_objects.Figure`.
 
-- :func:`convergence_figure` — distance to the target against tick, one panel per vowel
-  (thesis Figs 6.3/6.4), or the running reward balance when distances are unknown;
+- :func:`learning_figure` — how far each answer sounds from its vowel (Bark) against tick, one
+  panel per vowel (thesis Figs 6.3/6.4), or the running reward balance where no vowel was named;
 - :func:`pca_figure` — the actions of each context in the plane of their first two
   principal components (Fig. 6.6, right);
 - :func:`formant_figure` — the learned vowels on the F1–F2 chart over Peterson & Barney's
@@ -22,21 +22,22 @@ import plotly.graph_objects as go
 from plotly.subplots import make_subplots
 
 from babbler.mouth import CONTROL_NAMES, VOWEL_KEYS, get_vowel
-from babbler.report.data import ContextPath, ConvergenceCurve, PBTokens, Utterances, thin
+from babbler.perceived_vowel import LEARNED_BARK
+from babbler.report.data import ContextPath, LearningCurve, PBTokens, Utterances, thin
 from babbler.report.pca import PCA
 
 __all__ = [
     "FIGURE_IDS",
     "LearnedPoint",
-    "convergence_figure",
     "describe_component",
     "formant_figure",
+    "learning_figure",
     "pca_figure",
     "vowel_color",
     "vowel_label",
 ]
 
-FIGURE_IDS = ("convergence", "trajectory", "formants")
+FIGURE_IDS = ("learning", "trajectory", "formants")
 """The HTML ids of the three figures' divs, in page order."""
 
 FONT = {"family": "DejaVu Sans, Helvetica, Arial, sans-serif", "size": 18, "color": "#111111"}
@@ -44,17 +45,18 @@ VOWEL_COLORS = {
     "a": "#0072B2", "e": "#E69F00", "i": "#009E73", "ae": "#CC79A7", "u": "#D55E00", "iy": "#56B4E9", "uw": "#7A4A1F",
 }
 _OTHER_COLORS = ("#332288", "#117733", "#882255", "#44AA99", "#999933", "#AA4499", "#6699CC", "#661100")
-REWARD_STYLES = {  # label -> (legend text, colour, marker symbol)
+REWARD_STYLES = {  # label -> (legend text, colour, marker symbol; its "-open" variant marks an answer not learned)
     "good": ("Good", "#009E73", "triangle-up"),
     "none": ("None", "#7F7F7F", "square"),
     "bad": ("Bad", "#D55E00", "triangle-down"),
-    None: ("no reward", "#111111", "circle-open"),
+    None: ("no reward", "#111111", "circle"),
 }
+BARK_CAP = 4.0  # Bark; farther answers, and silent ones, are drawn on this line (categories lie 1.5-4 Bark apart)
+LEVEL_NAME = f"learned: within {LEARNED_BARK:g} Bark and heard as the vowel"
 MAX_POINTS = 3000  # per panel or context; longer histories are thinned evenly for the browser
 _AXIS = {"showline": True, "linecolor": "#111111", "linewidth": 1.5, "mirror": True, "ticks": "outside",
          "gridcolor": "#D9D9D9", "zeroline": False, "title": {"font": {"size": 18}}}
 _PATH_SYMBOLS = ("circle", "diamond", "square", "triangle-up", "pentagon")
-_LOG_FLOOR = 1e-6  # distances are drawn at least this far up a log axis
 
 
 def vowel_label(key: str | None) -> str:
@@ -102,14 +104,16 @@ def _style(figure: go.Figure, title: str, height: int) -> go.Figure:
 # ---------------------------------------------------------------- Fig 6.3 / 6.4
 
 
-def convergence_figure(
-    curves: Sequence[ConvergenceCurve], utterances: Utterances, *, max_points: int = MAX_POINTS
+def learning_figure(
+    curves: Sequence[LearningCurve], utterances: Utterances, *, max_points: int = MAX_POINTS
 ) -> go.Figure:
-    """Distance to the target (log scale) against tick, one panel per curve.
+    """How far each answer sounds from its vowel (Bark, linear axis) against tick, one panel per curve.
 
-    Markers are coloured and shaped by the reward the utterance got; the dashed line is the
-    ST-1 convergence level (start distance / 20). A ``"balance"`` curve (no distances, e.g.
-    a human teacher) shows the running reward balance good − bad on a linear axis instead.
+    Markers are coloured and shaped by the reward the answer got, filled when the answer was
+    learned and open when not; silent answers (nothing vowel-like heard) are crosses on the
+    :data:`BARK_CAP` line, as are answers farther than it. The dashed line is the learned level,
+    :data:`~babbler.perceived_vowel.LEARNED_BARK`. A ``"balance"`` curve (no vowel named) shows the
+    running reward balance good − bad instead.
     """
     count = max(len(curves), 1)
     cols = 1 if count == 1 else 2 if count <= 4 else 3
@@ -122,39 +126,24 @@ def convergence_figure(
         row, col = number // cols + 1, number % cols + 1
         shown = thin(np.arange(len(curve.ticks)), max_points)
         ticks = curve.ticks[shown]
-        values = curve.values[shown]
-        drawn = np.maximum(values, _LOG_FLOOR) if curve.kind == "distance" else values
+        drawn = np.minimum(curve.values[shown], BARK_CAP) if curve.kind == "bark" else curve.values[shown]
         figure.add_trace(go.Scatter(x=ticks, y=drawn, mode="lines", line={"color": "#555555", "width": 1.5},
                                     hoverinfo="skip", showlegend=False), row=row, col=col)
-        indices = curve.indices[shown]
-        for label, (text, color, symbol) in REWARD_STYLES.items():
-            chosen = np.array([reward == label for reward in curve.rewards[shown]], dtype=bool)
-            if not chosen.any():
-                continue
-            custom = np.column_stack([values[chosen], utterances.context_ids[indices[chosen]],
-                                      utterances.ids[indices[chosen]]])
-            measure = "distance %{customdata[0]:.4f}" if curve.kind == "distance" else "balance %{customdata[0]:.0f}"
+        for trace in _answer_markers(curve, shown, drawn, utterances):
+            trace.showlegend = trace.legendgroup not in legend_seen
+            legend_seen.add(trace.legendgroup)
+            figure.add_trace(trace, row=row, col=col)
+        if curve.kind == "bark" and len(curve.ticks):
             figure.add_trace(go.Scatter(
-                x=ticks[chosen], y=drawn[chosen], mode="markers", name=text, legendgroup=f"reward-{text}",
-                showlegend=label not in legend_seen,
-                marker={"color": color, "symbol": symbol, "size": 9, "line": {"color": color, "width": 1.5}},
-                customdata=custom,
-                hovertemplate=f"tick %{{x}}<br>{measure}<br>reward {text}"
-                              "<br>context %{customdata[1]}<br>utterance %{customdata[2]}<extra></extra>",
-            ), row=row, col=col)
-            legend_seen.add(label)
-        if curve.level is not None and len(curve.ticks):
-            figure.add_trace(go.Scatter(
-                x=[int(curve.ticks[0]), int(curve.ticks[-1])], y=[curve.level, curve.level], mode="lines",
-                name="ST-1 convergence level (start distance / 20)", legendgroup="level",
-                showlegend="level" not in legend_seen, line={"color": "#111111", "width": 2.5, "dash": "dash"},
-                hovertemplate=f"convergence level {curve.level:.4f}<extra></extra>",
+                x=[int(curve.ticks[0]), int(curve.ticks[-1])], y=[LEARNED_BARK, LEARNED_BARK], mode="lines",
+                name=LEVEL_NAME, legendgroup="level", showlegend="level" not in legend_seen,
+                line={"color": "#111111", "width": 2.5, "dash": "dash"}, hovertemplate=f"{LEVEL_NAME}<extra></extra>",
             ), row=row, col=col)
             legend_seen.add("level")
         # Axis titles on the first column only: beside the others they would run into the neighbour panel.
-        if curve.kind == "distance":
-            figure.update_yaxes(type="log", dtick=1, exponentformat="power",
-                                title={"text": "distance to target" if col == 1 else ""}, row=row, col=col)
+        if curve.kind == "bark":
+            figure.update_yaxes(range=[0.0, 1.05 * BARK_CAP], dtick=1,
+                                title={"text": "Bark to the vowel" if col == 1 else ""}, row=row, col=col)
         else:
             figure.update_yaxes(title={"text": "reward balance (good − bad)" if col == 1 else ""}, row=row, col=col)
         figure.update_xaxes(title={"text": "tick"}, row=row, col=col)
@@ -162,11 +151,11 @@ def convergence_figure(
     height = top + bottom + 380 * rows
     kinds = {curve.kind for curve in curves}
     if kinds == {"balance"}:
-        title = "Convergence: running reward balance (no distances to a target are known)"
-    elif kinds == {"distance"} or not kinds:
-        title = "Convergence per vowel: distance of each answer to the vowel's target"
+        title = "Learning: running reward balance (no vowel was named to hear the answers against)"
+    elif kinds == {"bark"} or not kinds:
+        title = "Learning per vowel: how far each answer sounds from the vowel (Bark)"
     else:
-        title = "Convergence: distance to the target, or the reward balance where no distance is known"
+        title = "Learning per vowel: Bark to the vowel, or the reward balance where no vowel was named"
     _style(figure, title, height)
     figure.update_annotations(font={"size": 20})
     # Title at the very top, then the legend, then the panels' own titles just above the plot area.
@@ -179,16 +168,52 @@ def convergence_figure(
     return figure
 
 
-def _curve_title(curve: ConvergenceCurve) -> str:
+def _answer_markers(curve: LearningCurve, shown: np.ndarray, drawn: np.ndarray,
+                    utterances: Utterances) -> list[go.Scatter]:
+    """One marker trace per (reward, state) present; states are learned / not learned / silent (bark only)."""
+    indices, rewards = curve.indices[shown], curve.rewards[shown]
+    values, learned, heard_as = curve.values[shown], curve.learned[shown], curve.heard_as[shown]
+    if curve.kind == "bark":
+        silent = ~np.isfinite(values)
+        states = {"learned": learned & ~silent, "not learned": ~learned & ~silent, "silent": silent}
+        measures = [
+            "silent (nothing vowel-like heard)" if not np.isfinite(v) else
+            f"{v:.2f} Bark, heard as {_ipa(h) if h else '–'}" + (" (learned)" if ok else "")
+            for v, h, ok in zip(values, heard_as, learned)
+        ]
+    else:
+        states = {"": np.ones(len(shown), dtype=bool)}
+        measures = [f"balance {v:+.0f}" for v in values]
+    traces = []
+    for label, (text, color, symbol) in REWARD_STYLES.items():
+        of_label = np.array([reward == label for reward in rewards], dtype=bool)
+        for state, mask in states.items():
+            chosen = np.flatnonzero(of_label & mask)
+            if not len(chosen):
+                continue
+            marker_symbol = {"not learned": f"{symbol}-open", "silent": "x"}.get(state, symbol)
+            name = f"{text}, {state}" if state else text
+            traces.append(go.Scatter(
+                x=curve.ticks[shown][chosen], y=drawn[chosen], mode="markers", name=name,
+                legendgroup=f"reward-{name}",
+                marker={"color": color, "symbol": marker_symbol, "size": 10 if state == "silent" else 9,
+                        "line": {"color": color, "width": 1.5}},
+                customdata=[[measures[i], int(utterances.context_ids[indices[i]]), int(utterances.ids[indices[i]])]
+                            for i in chosen],
+                hovertemplate=f"tick %{{x}}<br>%{{customdata[0]}}<br>reward {text}"
+                              "<br>context %{customdata[1]}<br>utterance %{customdata[2]}<extra></extra>",
+            ))
+    return traces
+
+
+def _curve_title(curve: LearningCurve) -> str:
     name = vowel_label(curve.vowel) if curve.vowel is not None else curve.key
-    count = len(curve.ticks)
     if curve.kind == "balance":
+        count = len(curve.ticks)
         return f"<b>{name}</b>: {count} answers, balance {curve.values[-1]:+.0f}" if count else f"<b>{name}</b>"
-    if curve.converged_at is not None:
-        return f"<b>{name}</b>: converged at tick {curve.converged_at}"
-    if curve.level is None:
-        return f"<b>{name}</b>: {count} answers"
-    return f"<b>{name}</b>: not yet converged ({count} answers)"
+    if curve.learned_at is not None:
+        return f"<b>{name}</b>: learned at tick {curve.learned_at}"
+    return f"<b>{name}</b>: not yet learned ({curve.answers} answers)"
 
 
 # ---------------------------------------------------------------------- Fig 6.6
@@ -208,18 +233,29 @@ def pca_figure(
     targets: Mapping[str, np.ndarray],
     rest: np.ndarray | None = None,
     best: Mapping[int, np.ndarray] | None = None,
+    bark: np.ndarray | None = None,
     max_points: int = MAX_POINTS,
 ) -> go.Figure:
     """Each context's actions in the plane of the first two principal components.
 
-    Args:
-        utterances: every uttered action; ``pca`` was fitted on them.
-        paths: the contexts to draw (colour: the vowel each context answered most).
-        pca: a 2-component :class:`~babbler.report.pca.PCA` of the unit-box actions.
-        targets: ``{vowel: (10,) unit-box target}``, drawn as stars.
-        rest: (10,) the voice's rest posture (the reference of the start distance), or None.
-        best: ``{context id: (10,) the learner's current best action}`` from the checkpoint, or None.
-        max_points: per context; longer paths are thinned evenly (first and last kept).
+    Parameters
+    ----------
+    utterances : Utterances
+        Every uttered action; ``pca`` was fitted on them.
+    paths : sequence of ContextPath
+        The contexts to draw (colour: the vowel each context answered most).
+    pca : PCA
+        A 2-component :class:`~babbler.report.pca.PCA` of the unit-box actions.
+    targets : mapping of str to ndarray, shape (10,)
+        Unit-box targets per vowel, drawn as stars.
+    rest : ndarray, shape (10,), optional
+        The voice's rest posture, where the robot starts.
+    best : mapping of int to ndarray, shape (10,), optional
+        Per context id, the learner's current best action from the checkpoint.
+    bark : ndarray, shape (n,), optional
+        Per utterance, Bark to its target (:attr:`~babbler.report.data.Hearings.bark`) for the hover text.
+    max_points : int
+        Per context; longer paths are thinned evenly (first and last kept).
     """
     figure = go.Figure()
     finals: list[go.Scatter] = []  # drawn over the stars: a final dot inside its star is a vowel hit
@@ -239,12 +275,13 @@ def pca_figure(
         figure.add_trace(go.Scatter(x=xy[:, 0], y=xy[:, 1], mode="lines", line={"color": color, "width": 1.2},
                                     opacity=0.3, legendgroup=group, showlegend=False, hoverinfo="skip"))
         fade = np.linspace(0.15, 1.0, len(shown)) if len(shown) > 1 else np.ones(1)
-        custom = np.column_stack([utterances.ticks[shown], np.nan_to_num(utterances.distances[shown], nan=-1.0)])
+        custom = [[int(tick), _bark_text(None if bark is None else bark[index])]
+                  for tick, index in zip(utterances.ticks[shown], shown)]
         figure.add_trace(go.Scatter(
             x=xy[:, 0], y=xy[:, 1], mode="markers", name=name, legendgroup=group,
             marker={"color": color, "size": 8, "opacity": fade, "symbol": symbol}, customdata=custom,
             hovertemplate=f"context {path.context_id}<br>tick %{{customdata[0]}}"
-                          "<br>distance %{customdata[1]:.4f}<extra></extra>",
+                          "%{customdata[1]}<extra></extra>",
         ))
         finals.append(go.Scatter(
             x=xy[-1:, 0], y=xy[-1:, 1], mode="markers", legendgroup=group, showlegend=False,
@@ -281,7 +318,7 @@ def pca_figure(
     if rest is not None:
         xy = pca.project(rest[None, :])
         figure.add_trace(go.Scatter(
-            x=xy[:, 0], y=xy[:, 1], mode="markers", name="rest posture (reference of the start distance)",
+            x=xy[:, 0], y=xy[:, 1], mode="markers", name="rest posture (where the robot starts)",
             marker={"symbol": "square", "size": 11, "color": "#111111", "line": {"color": "#FFFFFF", "width": 1.5}},
             hovertemplate="the voice's rest posture<extra></extra>",
         ))
@@ -295,6 +332,13 @@ def pca_figure(
     return figure
 
 
+def _bark_text(value: float | None) -> str:
+    """Hover text for one utterance's Bark to its target: empty when it was not heard."""
+    if value is None or np.isnan(value):
+        return ""
+    return "<br>silent" if np.isinf(value) else f"<br>{value:.2f} Bark to its vowel"
+
+
 # ---------------------------------------------------------------------- Fig 6.1
 
 
@@ -302,13 +346,19 @@ def pca_figure(
 class LearnedPoint:
     """One vowel on the formant chart (all in Hz).
 
-    Attributes:
-        vowel: the vowel key.
-        learned: (F1, F2) measured on the final answer, or None when it had no formants.
-        target: (F1, F2) of the vowel's target for the robot's voice (``shared/vowels.json``).
-        target_measured: (F1, F2) of the target rendered by the mouth and measured the same
-            way as the answer, or None.
-        tick: the tick of the final answer.
+    Attributes
+    ----------
+    vowel : str
+        The vowel key.
+    learned : (float, float) or None
+        (F1, F2) measured on the final answer, or None when it had no formants.
+    target : (float, float) or None
+        (F1, F2) of the vowel's target for the robot's voice (``shared/vowels.json``).
+    target_measured : (float, float) or None
+        (F1, F2) of the target rendered by the mouth and measured the same way as the answer
+        (:func:`~babbler.perceived_vowel.reference_formants`, what the Bark distance is taken to).
+    tick : int
+        The tick of the final answer.
     """
 
     vowel: str
@@ -322,12 +372,12 @@ _SPEAKER_PLURALS = {"man": "men", "woman": "women", "child": "children"}
 
 
 def formant_figure(pb: PBTokens, points: Sequence[LearnedPoint], *, voice: str) -> go.Figure:
-    """The F1–F2 vowel chart: Peterson & Barney's ``voice`` speakers and the robot's learned vowels.
+    """The F1–F2 vowel chart: Peterson & Barney's ``voice`` speakers and the robot's final answers.
 
     F2 runs right to left and F1 top to bottom (the phonetic orientation: front vowels at the
     left, open vowels at the bottom). Tokens of the vowels taught are coloured, the other
     vowels grey; the other speaker types can be switched on from the legend. An arrow goes
-    from each learned vowel to its target.
+    from each final answer to its target.
     """
     figure = go.Figure()
     taught = [point.vowel for point in points]
@@ -377,12 +427,12 @@ def formant_figure(pb: PBTokens, points: Sequence[LearnedPoint], *, voice: str) 
     if learned:
         figure.add_trace(go.Scatter(
             x=[p.learned[1] for p in learned], y=[p.learned[0] for p in learned], mode="markers+text",
-            name="learned (final answer, LPC)", text=[f"<b>{_ipa(p.vowel)}</b>" for p in learned],
+            name="final answer (LPC)", text=[f"<b>{_ipa(p.vowel)}</b>" for p in learned],
             textposition="middle right", textfont={"size": 24},
             marker={"size": 20, "color": [vowel_color(p.vowel, i) for i, p in enumerate(learned)],
                     "line": {"color": "#111111", "width": 2.5}},
             customdata=[[vowel_label(p.vowel), p.tick] for p in learned],
-            hovertemplate="learned %{customdata[0]} (tick %{customdata[1]})"
+            hovertemplate="final answer to %{customdata[0]} (tick %{customdata[1]})"
                           "<br>F1 %{y:.0f} Hz<br>F2 %{x:.0f} Hz<extra></extra>",
         ))
     measured = [p for p in points if p.target_measured is not None]
@@ -402,7 +452,7 @@ def formant_figure(pb: PBTokens, points: Sequence[LearnedPoint], *, voice: str) 
             xref="x", yref="y", axref="x", ayref="y", showarrow=True, text="",
             arrowhead=3, arrowsize=1.2, arrowwidth=2.5, arrowcolor=vowel_color(point.vowel, index), standoff=14,
         )
-    _style(figure, f"Learned vowels on the F1–F2 chart, over Peterson & Barney's {plural}", 860)
+    _style(figure, f"Final answers on the F1–F2 chart, over Peterson & Barney's {plural}", 860)
     figure.update_xaxes(title={"text": "F2 (Hz)"}, autorange="reversed", side="top")
     figure.update_yaxes(title={"text": "F1 (Hz)"}, autorange="reversed", side="right")
     figure.update_layout(legend={"orientation": "h", "x": 0.0, "xanchor": "left", "y": -0.03, "yanchor": "top"},

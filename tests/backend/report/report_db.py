@@ -3,8 +3,10 @@
 A synthetic robot answers each vowel from its own context: the first answer is the voice's
 rest posture, each later one moves a fixed fraction of the way to the target, except every
 fourth, a detour halfway back to the rest posture (all convex combinations of feasible
-points, so always feasible). Rewards follow the distance (Good when it shrank below the
-best so far, Bad otherwise); a silent tick (a new context) precedes each context.
+points, so always feasible, and real postures: rendered, they sound like the rest posture
+at first and like the vowel in the end, so a vowel is learned at a real tick). Rewards follow
+the distance (Good when it shrank below the best so far, Bad otherwise); a silent tick (a new
+context) precedes each context.
 """
 
 from __future__ import annotations
@@ -27,11 +29,13 @@ def write_robot(
     answers: int = 30,
     step: float = 0.2,
     human: bool = False,
+    tagged: bool = False,
     name: str = "Ada",
 ) -> int:
     """Create a robot taught ``vowels`` (``answers`` each, interleaved) and return its id.
 
-    ``human``: log no target and no distance (a human teacher), rewards alternate Good, None, Good, Bad.
+    ``human``: a human teacher: no distance is logged, rewards alternate Good, None, Good, Bad, and
+    the target only when ``tagged`` (the teacher tagged the vowel it wanted).
     """
     body = Body(VOICE)
     rng = np.random.default_rng(7)
@@ -54,7 +58,7 @@ def write_robot(
             distance = float(np.linalg.norm(action - target))
             row = store.record_tick(TickRecord(
                 session, robot, tick, number, False, _context(rng), action, body.hl_values(action), teacher,
-                None if human else vowel, None if human else distance, float(tick),
+                vowel if tagged or not human else None, None if human else distance, float(tick),
             ))
             if human:
                 label = human_labels[answer % len(human_labels)]

@@ -14,7 +14,7 @@ def test_report_writes_the_page(db_path, tmp_path, capsys):
     out = capsys.readouterr().out
     assert out.startswith(f"wrote {output} (") and out.rstrip().endswith(f"for robot {robot}")
     page = output.read_text(encoding="utf-8")
-    assert 'id="convergence"' in page and 'id="trajectory"' in page and 'id="formants"' in page
+    assert 'id="learning"' in page and 'id="trajectory"' in page and 'id="formants"' in page
 
 
 def test_an_unknown_robot_is_one_line_and_exit_2(db_path, tmp_path, capsys):

@@ -47,9 +47,10 @@ def test_the_page_has_the_three_figures_once_each(report_page):
     for figure_id in FIGURE_IDS:
         assert parsed.ids.count(figure_id) == 1, figure_id
         assert parsed.ids.count(f"section-{figure_id}") == 1
-    assert page.index('id="convergence"') < page.index('id="trajectory"') < page.index('id="formants"')
+    assert page.index('id="learning"') < page.index('id="trajectory"') < page.index('id="formants"')
     # (plotly's JSON escapes non-ASCII characters, hence "F1" and not "F1–F2")
-    for title in ("Convergence per vowel", "Search trajectories of the actions", "Learned vowels on the F1"):
+    for title in ("Learning per vowel: how far each answer sounds", "Search trajectories of the actions",
+                  "Final answers on the F1"):
         # layout.title is a {"text": …} dict (its other keys, e.g. "font", may come first)
         assert re.search(r'"title":\{(?:[^{}]|\{[^{}]*\})*?"text":"' + re.escape(title), page), title
     assert len(re.findall(r"\* plotly\.js v\d", page)) == 1  # the library is inlined exactly once
@@ -80,23 +81,42 @@ def test_the_page_shows_the_robot_and_what_it_learned(report_page):
     assert "What it learned" in page
     assert "thesis Figs 6.3, 6.4" in page and "thesis Fig. 6.6" in page and "thesis Fig. 6.1" in page
     assert page.count('<p class="caption">') >= 3
+    assert "docs/learning.md, section “What learned means”" in page
+    for header in ("learned at tick", "now", "last answer F1, F2 (Hz)", "target F1, F2 (Hz)"):
+        assert f"<th>{header}</th>" in page or f'<th scope="col">{header}</th>' in page, header
+    # one meaning of "learned": nothing outside plotly.js speaks of convergence or of the ST-1 level
+    ours = re.sub(r"<script\b[^>]*>.*?</script>", "", page, flags=re.DOTALL | re.IGNORECASE)
+    figures_json = re.findall(r"Plotly\.newPlot\((.*?)\)\s*\}", page, flags=re.DOTALL)
+    for text in [ours, *figures_json]:
+        assert "converge" not in text.lower() and "ST-1" not in text and "start distance" not in text
 
 
 def test_figures_follow_the_data(store, robot):
     data = collect_report(store, robot)
-    convergence = figures.convergence_figure(data.curves, data.utterances)
-    layout = convergence.to_dict()["layout"]
-    assert isinstance(layout["title"], dict) and layout["title"]["text"].startswith("Convergence")
-    assert layout["yaxis"]["type"] == "log" and layout["yaxis2"]["type"] == "log"
+    learning = figures.learning_figure(data.curves, data.utterances)
+    layout = learning.to_dict()["layout"]
+    assert isinstance(layout["title"], dict) and layout["title"]["text"].startswith("Learning per vowel")
+    for axis in ("yaxis", "yaxis2"):
+        assert layout[axis].get("type") != "log" and layout[axis]["range"] == [0.0, pytest.approx(4.2)]
+    assert all(curve.learned_at is not None for curve in data.curves)
     assert [a["text"] for a in layout["annotations"][:2]] == [
-        f"<b>/ɑ/ car</b>: converged at tick {data.curves[0].converged_at}",
-        f"<b>/ɪ/ bit</b>: converged at tick {data.curves[1].converged_at}",
+        f"<b>/ɑ/ car</b>: learned at tick {data.curves[0].learned_at}",
+        f"<b>/ɪ/ bit</b>: learned at tick {data.curves[1].learned_at}",
     ]
-    levels = [trace for trace in convergence.data if trace.legendgroup == "level"]
-    assert [trace.y[0] for trace in levels] == pytest.approx([curve.level for curve in data.curves])
-    assert {trace.name for trace in convergence.data if trace.mode == "markers"} == {"Good", "Bad", "no reward"}
-    assert {trace.legendgroup for trace in convergence.data if trace.showlegend is not False} == {
-        "reward-Good", "reward-Bad", "reward-no reward", "level"}  # one legend entry each, not one per panel
+    levels = [trace for trace in learning.data if trace.legendgroup == "level"]
+    assert len(levels) == 2 and all(list(trace.y) == [1.0, 1.0] for trace in levels)
+    assert levels[0].name == "learned: within 1 Bark and heard as the vowel"
+    markers = [trace for trace in learning.data if trace.mode == "markers"]
+    assert {"Good, learned", "Bad, not learned", "no reward, learned"} <= {trace.name for trace in markers}
+    for trace in markers:  # filled when learned, open when not
+        assert trace.marker.symbol.endswith("-open") == trace.name.endswith("not learned")
+    shown = [trace.legendgroup for trace in learning.data if trace.showlegend is not False]
+    assert len(shown) == len(set(shown)) and "level" in shown  # one legend entry each, not one per panel
+    # every learned answer drawn is filled, and the filled ones are exactly the learned ones
+    for number, curve in enumerate(data.curves):
+        filled = sum(len(t.x) for t in markers if t.xaxis == ("x" if number == 0 else f"x{number + 1}")
+                     and t.name.endswith(", learned"))
+        assert filled == int(curve.learned.sum())
 
     trajectory = figures.pca_figure(data.utterances, data.paths, data.pca, targets=data.targets, rest=data.rest)
     stars = next(trace for trace in trajectory.data if trace.name == "targets")
@@ -108,7 +128,7 @@ def test_figures_follow_the_data(store, robot):
     formants = figures.formant_figure(data.pb, data.learned, voice="child")
     assert formants.layout.xaxis.autorange == "reversed" and formants.layout.yaxis.autorange == "reversed"
     assert formants.layout.xaxis.title.text == "F2 (Hz)" and formants.layout.yaxis.title.text == "F1 (Hz)"
-    learned = next(trace for trace in formants.data if trace.name.startswith("learned"))
+    learned = next(trace for trace in formants.data if trace.name.startswith("final answer"))
     assert len(learned.x) == 2
     assert {"PB children: /ɑ/ car", "PB children: /ɪ/ bit", "PB children: other vowels"} <= {
         trace.name for trace in formants.data}
@@ -128,20 +148,48 @@ def test_the_learned_vowels_are_the_final_answers_measured(store, robot):
     np.testing.assert_array_equal(data.rest, Body("child").rest_action)
 
 
-def test_a_human_teachers_robot_gets_reward_balance_curves(tmp_path):
+def test_a_human_teachers_robot_without_vowel_tags_gets_reward_balance_curves(tmp_path):
     with open_store(tmp_path / "human.sqlite3", durability="rewards") as store:
         robot = write_robot(store, human=True, answers=8)
         data = collect_report(store, robot)
         page = render_report(data)
     assert [curve.kind for curve in data.curves] == ["balance", "balance"]
     assert [curve.key for curve in data.curves] == ["context 0", "context 1"]
-    assert data.learned == [] and data.targets == {}
-    convergence = figures.convergence_figure(data.curves, data.utterances)
-    assert convergence.layout.yaxis.title.text == "reward balance (good − bad)"
-    assert convergence.layout.yaxis.type != "log"
-    assert convergence.layout.title.text.startswith("Convergence: running reward balance")
+    assert data.learned == [] and data.targets == {} and not data.hearings.heard.any()
+    learning = figures.learning_figure(data.curves, data.utterances)
+    assert learning.layout.yaxis.title.text == "reward balance (good − bad)"
+    assert learning.layout.title.text.startswith("Learning: running reward balance")
     assert "running balance of rewards" in page
     assert all(f'id="{figure_id}"' in page for figure_id in FIGURE_IDS)
+
+
+def test_a_human_teacher_who_tags_the_vowel_gets_a_bark_curve(tmp_path):
+    with open_store(tmp_path / "tagged.sqlite3", durability="rewards") as store:
+        robot = write_robot(store, human=True, tagged=True)
+        data = collect_report(store, robot)
+        page = render_report(data)
+    assert np.isnan(data.utterances.distances).all()  # the human teacher gave no distance, only the vowel
+    assert [(curve.key, curve.kind) for curve in data.curves] == [("a", "bark"), ("i", "bark")]
+    for curve in data.curves:
+        assert curve.learned_at is not None and curve.learned[-1]
+        assert np.all(np.isfinite(curve.values)) and curve.values[-1] < 1.0
+    assert "running balance of rewards" not in page
+    learning = figures.learning_figure(data.curves, data.utterances)
+    assert learning.layout.annotations[0].text == f"<b>/ɑ/ car</b>: learned at tick {data.curves[0].learned_at}"
+    summary = data.curves[0]
+    assert f'<td class="number">{summary.learned_at}</td>' in page
+    assert f"{summary.recent_bark:.2f} Bark" in page
+
+
+def test_a_vowel_not_yet_learned_says_so(tmp_path):
+    with open_store(tmp_path / "early.sqlite3", durability="rewards") as store:
+        robot = write_robot(store, answers=3)  # 3 answers: 0, 20 and 36 % of the way from rest to the target
+        data = collect_report(store, robot)
+        page = render_report(data)
+    assert [curve.learned_at for curve in data.curves] == [None, None]
+    learning = figures.learning_figure(data.curves, data.utterances)
+    assert learning.layout.annotations[0].text == "<b>/ɑ/ car</b>: not yet learned (3 answers)"
+    assert "not yet learned" in page
 
 
 def test_an_unreadable_checkpoint_is_a_note_not_a_failure(store, robot):

@@ -10,10 +10,10 @@ from babbler.cli.commands.robots import add_db_argument, open_database
 
 def register(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser(
-        "report", help="write an HTML report of a robot (convergence, action trajectory, vowel chart)",
+        "report", help="write an HTML report of a robot (learning per vowel, action trajectory, vowel chart)",
         description="Write one self-contained HTML page (plotly inline, opens offline) with the robot's "
-                    "convergence per vowel, the PCA trajectory of its actions and its learned vowels on the "
-                    "F1-F2 chart over Peterson & Barney's speakers.",
+                    "learning per vowel (how each answer sounds: Bark to the vowel, and what it is heard as), "
+                    "the PCA trajectory of its actions and its final answers on the F1-F2 chart over Peterson & Barney's speakers.",
     )
     parser.add_argument("--robot", type=int, required=True, metavar="ID", help="the robot's id (babbler robots list)")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="FILE", help="the HTML file to write")
