@@ -35,13 +35,15 @@ from babbler.mouth.peterson_barney import pb_tokens
 from babbler.mouth.vowels import CORE_VOWELS, VOWEL_KEYS
 from babbler.teachers.metrics import hz_to_bark
 
-__all__ = ["CLOSENESS_BARK", "LEARNED_BARK", "Closeness", "Hearing", "hear", "identify",
+__all__ = ["CLOSENESS_BARK", "HOLD_TICKS", "LEARNED_BARK", "Closeness", "Hearing", "hear", "identify",
            "reference_formants"]
 
 Closeness = Literal["close", "near", "far"]
 
 #: Within this many Bark (mean over F1-F3) of its reference, and identified as itself, a vowel is learned.
 LEARNED_BARK = 1.0
+#: A vowel is held when every answer to it over this many ticks was learned (``babbler train`` stops then).
+HOLD_TICKS = 100
 #: Upper bounds (Bark) of "close" and "near"; beyond "near" an utterance is "far" from every vowel.
 CLOSENESS_BARK: dict[str, float] = {"close": LEARNED_BARK, "near": 2.0}
 

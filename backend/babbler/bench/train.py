@@ -5,7 +5,7 @@ temporary database), judged by the one criterion of :mod:`babbler.perceived_vowe
 within 1 Bark of the target, mean over F1-F3, and identified as the vowel against Peterson &
 Barney's tokens). Printed per teacher, error rate, voice and vowel: the median and p90 of the
 teacher's judgements until the vowel was first learned, how many runs learned it, how many held it
-over their last :data:`~babbler.brain.training.HOLD_TICKS` ticks, how many ended heard as the vowel,
+over their last :data:`~babbler.perceived_vowel.HOLD_TICKS` ticks, how many ended heard as the vowel,
 and the median distance of the last answers; per cell the share of silent answers. With
 ``--praat`` also the formants of the learned vowels measured by Praat (parselmouth, a test-time
 oracle: GPL, never used by the app) next to their targets.

@@ -5,7 +5,7 @@ Used by ``babbler train`` and the benchmarks. Whether a vowel is learned is the 
 the vowel's target in the robot's voice and identified as that vowel. Per vowel the summary gives
 ``learned_at`` (the first tick an answer was learned), ``answers_to_learn`` (the teacher's
 judgements of that vowel up to and including it), and over the vowel's answers in the last
-:data:`HOLD_TICKS` ticks, ``recent_bark`` (their median distance) and ``recent_learned`` (the share
+:data:`~babbler.perceived_vowel.HOLD_TICKS` ticks, ``recent_bark`` (their median distance) and ``recent_learned`` (the share
 learned); ``hl`` is the last answer's HL setting; ``held`` is true when every one of them was
 learned. With ``stop_when_converged`` a run
 stops as soon as every vowel is held (learned, and learned in every answer of the last
@@ -24,12 +24,10 @@ from tqdm import tqdm
 
 from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.session import Pacing, TeachingSession
-from babbler.perceived_vowel import hear
+from babbler.perceived_vowel import HOLD_TICKS, hear
 from babbler.store import Store, open_store
 from babbler.teachers.robot import build_teacher
 
-# A vowel is held when it stays learned over this many ticks (``babbler train``'s and the benches' window).
-HOLD_TICKS = 100
 
 
 @dataclass(frozen=True)
