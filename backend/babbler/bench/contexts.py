@@ -7,7 +7,8 @@ streams them, in a shuffled order, into a fresh robot brain as the page's microp
 voice mode would (:func:`~babbler.teachers.mic_stream.stream_takes`: room noise, the voice
 gate, ticks once a second from a random phase). A take's context is that of the last tick
 before the next take. Three experiments, each for the robot as it is (ear view
-``voiced-mean``) and, with ``--compare``, for the robot before it (``frames``, δ = 3.5):
+``voiced-envelope``) and, with ``--compare``, for the robots before it (``voiced-mean``,
+δ = 5.5; ``frames``, δ = 3.5):
 
 - **speaker**: one brain per source. *same*: the share of a vowel's repeats in the context
   of its first take; *apart*: the share of pairs of takes of different vowels in different
@@ -36,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from babbler.brain.brain import Brain, BrainConfig
-from babbler.ear.request import CURRENT_VIEW, LEGACY_VIEW
+from babbler.ear.request import CURRENT_VIEW, LEGACY_VIEW, MEAN_VIEW
 from babbler.mouth import CORE_VOWELS
 from babbler.paths import REPO_ROOT
 from babbler.teachers import espeak
@@ -47,14 +48,15 @@ from babbler.teachers.takes import SOURCES, Take, draw_take, render_take, same_s
 DEFAULT_JSON = REPO_ROOT / "results" / "contexts.json"
 SAME_TARGET, APART_TARGET, HELD_TARGET = 0.90, 0.95, 1
 LEGACY_DELTA = 3.5  # the novelty threshold of the robot that heard raw frames
+# The novelty threshold each view's robot was born with.
+VIEW_DELTAS = {CURRENT_VIEW: BrainConfig().delta, MEAN_VIEW: 5.5, LEGACY_VIEW: LEGACY_DELTA}
 FACTORS = {"onset": [{"onset_shift": s} for s in (-0.15, -0.05, 0.05, 0.15)],
            "pitch": [{"pitch": p} for p in (0.9, 1.1)],
            "loudness": [{"gain_db": g} for g in (-6.0, 6.0)]}
 
 
 def _brain(view: str, seed: int) -> Brain:
-    config = BrainConfig(seed=seed) if view == CURRENT_VIEW else BrainConfig(seed=seed, delta=LEGACY_DELTA)
-    return Brain.create(config, ear_view=view)
+    return Brain.create(BrainConfig(seed=seed, delta=VIEW_DELTAS[view]), ear_view=view)
 
 
 def _stream(view: str, takes: list[Take], seed: int) -> list[int | None]:
@@ -222,7 +224,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--takes", type=int, default=8, help="takes per source and vowel (default 8)")
     parser.add_argument("--held", type=float, default=2.0, help="seconds a held vowel lasts (default 2)")
     parser.add_argument("--seed", type=int, default=0, help="seed of every draw (default 0)")
-    parser.add_argument("--compare", action="store_true", help="also run the robot of the raw-frames ear")
+    parser.add_argument("--compare", action="store_true",
+                        help="also run the robots of the voiced-mean and raw-frames ears")
     parser.add_argument("--json", type=argparse.FileType("w"), default=None, metavar="PATH",
                         help="write the results here (default results/contexts.json)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -237,7 +240,7 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("espeak-ng is not installed (make install), or pass --sources man,woman")
     if args.takes < 2 or not 0.5 <= args.held <= 10.0 or args.seed < 0:
         raise UsageError("--takes must be >= 2, --held in [0.5, 10] s and --seed >= 0")
-    views = [CURRENT_VIEW, LEGACY_VIEW] if args.compare else [CURRENT_VIEW]
+    views = [CURRENT_VIEW, MEAN_VIEW, LEGACY_VIEW] if args.compare else [CURRENT_VIEW]
     began = time.perf_counter()
     results = run_bench(sources, args.vowels, args.takes, args.held, args.seed, views, not args.no_progress)
     seconds = time.perf_counter() - began
@@ -245,7 +248,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{seconds:.0f} s")
     config = {"sources": {s: SOURCES[s] for s in sources}, "vowels": list(args.vowels), "takes": args.takes,
               "held_seconds": args.held, "seed": args.seed, "views": views, "seconds": round(seconds, 1),
-              "delta": {CURRENT_VIEW: BrainConfig().delta, LEGACY_VIEW: LEGACY_DELTA},
+              "delta": {view: VIEW_DELTAS[view] for view in views},
               "targets": {"same": SAME_TARGET, "apart": APART_TARGET, "held_contexts": HELD_TARGET},
               "take_ranges": {"onset_shift_s": take_ranges.ONSET_SHIFT_SECONDS, "pitch": take_ranges.PITCH_RANGE,
                               "level_db": take_ranges.LEVEL_RANGE_DB, "speech_dbfs": take_ranges.SPEECH_DBFS}}

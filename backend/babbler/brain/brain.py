@@ -45,6 +45,8 @@ from babbler.memory.tree import IHDRTree
 
 # 2: the context's ear block is read through an ear view (``normalizer.ear_view``); a version-1
 # brain has none and keeps hearing the raw frames ("frames"), in whose units its memory lies.
+# The view's name is the version of the ear's computation: a brain keeps the view (and δ) it was
+# born with ("voiced-mean" for the first version-2 brains, "voiced-envelope" since).
 BRAIN_STATE_VERSION = 2
 READABLE_BRAIN_VERSIONS = (1, 2)
 PROTOTYPE_QUEUE = 3  # the brain's prototype updating queue across contexts (HCGS's own default length)
@@ -64,7 +66,8 @@ class BrainConfig:
     seed
         master seed; learners are seeded from it and their context id.
     delta
-        IHDR novelty threshold in normalised-context units (see :mod:`.context`); why 5.5:
+        IHDR novelty threshold in normalised-context units (see :mod:`.context`); why 6.0 (5.5
+        for the ``"voiced-mean"`` view of version-2 brains, which keep their own):
         ``docs/decisions/one-vowel-one-context.md``.
     reward_window
         seconds after an utterance during which its reward is applied.
@@ -78,7 +81,7 @@ class BrainConfig:
     learner: str = "default"
     voice: str = "child"
     seed: int = 0
-    delta: float = 5.5
+    delta: float = 6.0
     reward_window: float = 3.0
     leaf_cap: int = 200
     babbling: bool = True

@@ -20,9 +20,10 @@ saved with the brain. Why only new prototypes, and why the prior weighs 2000 obs
 ``docs/decisions/context-normalisation.md``.
 
 The ear block is the ear vector read through a named view (:mod:`babbler.ear.request`):
-a new brain hears the request's voiced part (``"voiced-mean"``), a brain saved before views
-existed the raw frames (``"frames"``); the view is saved with the statistics, which are in
-its units (``docs/decisions/one-vowel-one-context.md``).
+a new brain hears the all-pole envelope of the request's voiced part (``"voiced-envelope"``),
+one saved with the first request view its mean cepstrum (``"voiced-mean"``), a brain saved
+before views existed the raw frames (``"frames"``); the view is saved with the statistics,
+which are in its units (``docs/decisions/one-vowel-one-context.md``).
 """
 
 from __future__ import annotations

@@ -15,10 +15,18 @@ what was *asked*, so it reads the ear through a view that keeps the 715-D shape:
     longer count (c0 is the only coefficient a gain changes), and averaging over ~20-50
     pitch periods evens out the frame-to-frame ripple of the harmonics. A second with no
     frame above the ear's floor (silence) is passed on unchanged.
+``"voiced-envelope"`` (:func:`voiced_envelope`, the current view)
+    the same voiced run, but its mean log mel spectrum is replaced by a 4-pole model of it
+    (:func:`all_pole_envelope`, after Hermansky's PLP) before the cepstrum: two broad peaks,
+    where the vowel's F1 and F2 region lie, without the upper-formant levels, valley depths
+    and source tilt by which one speaker's vowel differs from another's. All 55 frames hold
+    c1..c12 of that envelope, c0 = 0. Silence is passed on unchanged.
 ``"frames"``
-    the ear's vector as it is (the robot before this view; brains saved then keep it).
+    the ear's vector as it is (the robot before the views; brains saved then keep it).
 
-Silence is no request: the ``"voiced-mean"`` view passes it on as it is, far from every
+A brain keeps the view it was born with (its statistics and prototypes are in its units).
+
+Silence is no request: the ``"voiced-*"`` views pass it on as it is, far from every
 vowel, and says so (:attr:`EarView.is_silent`), so that the context normaliser leaves it
 out of the ear statistics — one second of silence lies ~30 times the vowels' spread from
 their centre, and counting it once would move every vowel by more than the novelty
@@ -47,16 +55,21 @@ from babbler.ear.cepstrum import (
 )
 
 __all__ = [
+    "ALL_POLE_ORDER",
     "BRIDGE_FRAMES",
     "CURRENT_VIEW",
     "EAR_VIEWS",
     "EarView",
     "LEGACY_VIEW",
     "SPECTRAL_RANGE_DB",
+    "LOUDNESS_EXPONENT",
+    "MEAN_VIEW",
     "TRIM_SHARE",
     "VOICED_RANGE_DB",
+    "all_pole_envelope",
     "ear_view",
     "frame_levels",
+    "voiced_envelope",
     "voiced_mean",
     "voiced_run",
 ]
@@ -65,6 +78,8 @@ VOICED_RANGE_DB = 15.0
 BRIDGE_FRAMES = 5
 TRIM_SHARE = 0.15
 SPECTRAL_RANGE_DB = 30.0
+ALL_POLE_ORDER = 4
+LOUDNESS_EXPONENT = 1.0 / 3.0
 # The level of a frame at the ear's energy floor in every filter (digital silence) holds no sound.
 _SILENT_DB = 10.0 * math.log10(N_MEL_FILTERS * LOG_FLOOR)
 _SOUND_MARGIN_DB = 1.0
@@ -108,35 +123,92 @@ def voiced_run(frames: np.ndarray) -> tuple[int, int] | None:
     return start, stop + 1
 
 
-def voiced_mean(ear: np.ndarray) -> np.ndarray:
-    """The ``"voiced-mean"`` view of an ear vector (see the module docstring).
-
-    Parameters
-    ----------
-    ear : np.ndarray [shape=(715,)]
-        The ear's frame-major vector (55 frames × 13 cepstra).
-
-    Returns
-    -------
-    np.ndarray [shape=(715,), float64]
-        55 equal frames ``[0, mean c1, ..., mean c12]``, or a copy of ``ear`` for silence.
-    """
+def _steady_log_spectra(ear: np.ndarray) -> np.ndarray | None:
+    """(n, 24) natural-log mel energies of the trimmed voiced run, floored (steps 1-3), or None for silence."""
     ear = np.asarray(ear, dtype=np.float64)
     if ear.shape != (FEATURE_SIZE,):
         raise ValueError(f"an ear vector has shape ({FEATURE_SIZE},), got {ear.shape}")
     frames = ear.reshape(N_FRAMES, N_CEPSTRA)
     run = voiced_run(frames)
     if run is None:
-        return ear.copy()
+        return None
     start, stop = run
     trim = int(round(TRIM_SHARE * (stop - start)))
     if stop - start - 2 * trim >= 1:
         start, stop = start + trim, stop - trim
     logs = band_log_energies(frames[start:stop])
-    logs = np.maximum(logs, logs.max(axis=1, keepdims=True) - SPECTRAL_RANGE_DB * math.log(10.0) / 10.0)
-    summary = band_cepstra(logs).mean(axis=0)
-    summary[0] = 0.0
-    return np.tile(summary, N_FRAMES)
+    return np.maximum(logs, logs.max(axis=1, keepdims=True) - SPECTRAL_RANGE_DB * math.log(10.0) / 10.0)
+
+
+def _summarised(ear: np.ndarray, summary: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:
+    """55 copies of ``summary(steady log spectra)`` (13 cepstra) with c0 = 0, or a copy of ``ear`` for silence."""
+    logs = _steady_log_spectra(ear)
+    if logs is None:
+        return np.array(ear, dtype=np.float64)
+    cepstra = summary(logs)
+    cepstra[0] = 0.0
+    return np.tile(cepstra, N_FRAMES)
+
+
+def voiced_mean(ear: np.ndarray) -> np.ndarray:
+    """The ``"voiced-mean"`` view of a (715,) ear vector (see the module docstring): (715,) float64,
+    55 equal frames ``[0, mean c1, ..., mean c12]``, or a copy of ``ear`` for silence."""
+    return _summarised(ear, lambda logs: band_cepstra(logs).mean(axis=0))
+
+
+def _levinson(autocorrelation: np.ndarray, order: int) -> tuple[np.ndarray, float]:
+    """Predictor [1, a1, ..., a_order] and residual energy of an autocorrelation sequence (Makhoul 1975,
+    eqs. 38a-e, the Levinson-Durbin recursion)."""
+    predictor = np.zeros(order + 1)
+    predictor[0] = 1.0
+    error = float(autocorrelation[0])
+    for i in range(1, order + 1):
+        reflection = -float(autocorrelation[i] + predictor[1:i] @ autocorrelation[i - 1 : 0 : -1]) / error
+        predictor[1 : i + 1] += reflection * np.concatenate([predictor[i - 1 : 0 : -1], [1.0]])
+        error *= 1.0 - reflection * reflection
+    return predictor, error
+
+
+def all_pole_envelope(log_energies: np.ndarray, order: int = ALL_POLE_ORDER) -> np.ndarray:
+    """A low-order all-pole model of a mel spectrum, in the manner of PLP (Hermansky 1990).
+
+    Hermansky, "Perceptual linear predictive (PLP) analysis of speech", JASA 87(4), 1990: the
+    auditory spectrum is compressed by the intensity-loudness power law (cube root, his eq. 6),
+    its inverse DFT taken as an autocorrelation, and an all-pole model of low order fitted; a
+    low order keeps the vowel's first two "effective formants" and drops the finer detail
+    (upper-formant levels, valley depths) in which speakers differ. Here the 24 mel bands are
+    the auditory spectrum: their centres are evenly spaced on the mel axis, and with the band
+    values repeated at 0 Hz and at the Nyquist frequency they are 26 equally spaced samples
+    of it, 0 to π.
+
+    Parameters
+    ----------
+    log_energies : np.ndarray [shape=(24,)]
+        Natural-log mel energies.
+    order : int
+        Poles of the model (even: order / 2 resonances).
+
+    Returns
+    -------
+    np.ndarray [shape=(24,), float64]
+        The model's natural-log energies at the 24 band centres, up to a constant (its level is
+        not kept: the view drops c0).
+    """
+    logs = np.asarray(log_energies, dtype=np.float64)
+    compressed = np.exp(LOUDNESS_EXPONENT * (logs - logs.max()))
+    samples = np.concatenate([compressed[:1], compressed, compressed[-1:]])
+    autocorrelation = np.fft.ifft(np.concatenate([samples, samples[-2:0:-1]])).real[: order + 1]
+    predictor, error = _levinson(autocorrelation, order)
+    angles = np.pi * np.arange(1, N_MEL_FILTERS + 1) / (N_MEL_FILTERS + 1)
+    response = np.exp(-1j * np.outer(angles, np.arange(order + 1))) @ predictor
+    return (math.log(max(error, 1e-300)) - np.log(np.abs(response) ** 2)) / LOUDNESS_EXPONENT
+
+
+def voiced_envelope(ear: np.ndarray) -> np.ndarray:
+    """The ``"voiced-envelope"`` view of a (715,) ear vector (see the module docstring): (715,) float64,
+    55 equal frames ``[0, c1, ..., c12]`` of :func:`all_pole_envelope` of the voiced run's mean log
+    mel spectrum, or a copy of ``ear`` for silence."""
+    return _summarised(ear, lambda logs: band_cepstra(all_pole_envelope(logs.mean(axis=0))[None, :])[0])
 
 
 def _frames(ear: np.ndarray) -> np.ndarray:
@@ -162,9 +234,11 @@ class EarView:
 
 
 EAR_VIEWS: dict[str, EarView] = {view.name: view for view in (
-    EarView("frames", _frames, _never), EarView("voiced-mean", voiced_mean, _no_sound))}
+    EarView("frames", _frames, _never), EarView("voiced-mean", voiced_mean, _no_sound),
+    EarView("voiced-envelope", voiced_envelope, _no_sound))}
 LEGACY_VIEW = "frames"
-CURRENT_VIEW = "voiced-mean"
+MEAN_VIEW = "voiced-mean"
+CURRENT_VIEW = "voiced-envelope"
 
 
 def ear_view(name: str) -> EarView:

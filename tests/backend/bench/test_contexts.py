@@ -13,7 +13,7 @@ def test_the_bench_reports_repeats_pairs_and_held_vowels(tmp_path: Path, capsys)
     printed = capsys.readouterr().out
     assert "speaker man" in printed and "held vowel" in printed
     document = json.loads(out.read_text())
-    result = document["results"]["voiced-mean"]
+    result = document["results"]["voiced-envelope"]
     assert set(result["speaker"]) == {"man", "woman"} and set(result["sex"]) == {"male", "female"}
     assert result["speaker"]["man"]["all_repeats"]["n"] == 2  # one repeat per vowel
     assert result["speaker"]["man"]["apart"]["n"] == 4

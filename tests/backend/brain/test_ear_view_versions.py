@@ -1,10 +1,11 @@
-"""Brains saved before the request view (state version 1) still load, and keep hearing raw frames."""
+"""Brains saved before the request view (state version 1) still load, and keep hearing raw frames; brains born
+with the first request view (voiced-mean) keep it."""
 
 import numpy as np
 import pytest
 
 from babbler.brain.brain import BRAIN_STATE_VERSION, Brain, BrainConfig
-from babbler.ear.request import CURRENT_VIEW, LEGACY_VIEW, voiced_mean
+from babbler.ear.request import CURRENT_VIEW, LEGACY_VIEW, MEAN_VIEW, voiced_envelope, voiced_mean
 from babbler.mouth import render_vowel
 
 
@@ -36,7 +37,19 @@ def test_the_new_brain_files_the_view_and_logs_the_raw_ear() -> None:
     np.testing.assert_array_equal(result.raw_context[:715], ear.astype(np.float32))
     scale = brain.normalizer.scales[0]
     np.testing.assert_allclose(brain.normalizer.normalize(ear, brain.body.rest_action)[:715],
-                               (voiced_mean(ear) - brain.normalizer.ear_center) * scale)
+                               (voiced_envelope(ear) - brain.normalizer.ear_center) * scale)
+
+
+def test_a_brain_born_with_the_mean_view_keeps_it_and_its_delta() -> None:
+    old = Brain.create(BrainConfig(seed=4, delta=5.5), ear_view=MEAN_VIEW)
+    ear = old.body.hear(render_vowel("e", "man", duration=0.5), 11025)
+    old.tick(ear, now=0.0)
+    restored = Brain.from_state_dict(old.state_dict())
+    assert restored.normalizer.ear_view == MEAN_VIEW != CURRENT_VIEW and restored.config.delta == 5.5
+    scale = restored.normalizer.scales[0]
+    np.testing.assert_allclose(restored.normalizer.normalize(ear, restored.body.rest_action)[:715],
+                               (voiced_mean(ear) - restored.normalizer.ear_center) * scale)
+    assert restored.lookup(ear) == old.lookup(ear)
 
 
 @pytest.mark.parametrize("bad", [3, True, "2"])

@@ -5,7 +5,16 @@ import pytest
 
 from babbler.body import Body
 from babbler.ear import encode
-from babbler.ear.request import CURRENT_VIEW, EAR_VIEWS, LEGACY_VIEW, ear_view, voiced_mean, voiced_run
+from babbler.ear.request import (
+    CURRENT_VIEW,
+    EAR_VIEWS,
+    LEGACY_VIEW,
+    all_pole_envelope,
+    ear_view,
+    voiced_envelope,
+    voiced_mean,
+    voiced_run,
+)
 from babbler.mouth import render_vowel
 
 RATE = 11025
@@ -52,3 +61,27 @@ def test_the_view_keeps_the_shape_and_silence(short_a) -> None:
         ear_view("spectrogram")
     with pytest.raises(ValueError):
         voiced_mean(np.zeros(714))
+
+
+def test_the_all_pole_envelope_keeps_two_broad_peaks_where_the_spectrum_has_them() -> None:
+    bands = np.arange(24)
+    # Two formant-like bumps (bands 6 and 15) on a falling tilt, with a ripple a 4-pole model cannot follow.
+    logs = -0.15 * bands + 3.0 * np.exp(-0.5 * ((bands - 6) / 1.5) ** 2) + 2.0 * np.exp(-0.5 * ((bands - 15) / 1.5) ** 2)
+    logs = logs + 0.4 * np.cos(np.pi * bands)
+    envelope = all_pole_envelope(logs)
+    peaks = [k for k in range(1, 23) if envelope[k - 1] < envelope[k] > envelope[k + 1]]
+    assert len(peaks) == 2 and abs(peaks[0] - 6) <= 1 and abs(peaks[1] - 15) <= 1
+    # The model's level is irrelevant (the view drops c0): a gain only shifts it.
+    np.testing.assert_allclose(all_pole_envelope(logs + 5.0) - envelope, 0.0, atol=1e-9)
+
+
+def test_the_envelope_view_keeps_the_shape_silence_onset_and_level(short_a) -> None:
+    silence = Body("child").silence_features
+    assert np.array_equal(voiced_envelope(silence), silence) and EAR_VIEWS["voiced-envelope"].is_silent(silence)
+    plain = voiced_envelope(encode(_placed(short_a, 0.2), RATE))
+    assert plain.shape == (715,) and np.all(plain.reshape(55, 13) == plain[:13]) and plain[0] == 0.0
+    for lead, gain in ((0.05, 0.0), (0.35, 0.0), (0.2, 6.0), (0.2, -6.0)):
+        moved = voiced_envelope(encode(_placed(short_a, lead, gain), RATE))
+        assert np.linalg.norm(moved - plain) < 0.02 * np.linalg.norm(plain)
+    other = voiced_envelope(encode(_placed(render_vowel("i", "man", duration=0.4).astype(np.float64), 0.2), RATE))
+    assert np.linalg.norm(other - plain) > 0.3 * np.linalg.norm(plain)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from babbler.brain.brain import Brain, BrainConfig
+from babbler.ear.request import MEAN_VIEW
 from babbler.teachers import espeak
 from babbler.teachers.mic_stream import hear_take, stream_takes
 from babbler.teachers.takes import SOURCES, Take, active_dbfs, render_take, same_sex
@@ -71,3 +72,15 @@ def test_espeak_repeats_land_together_and_vowels_apart(brain) -> None:
         plain = Take(voice, "a")
         assert _distance(brain, plain, Take(voice, "a", onset_shift=-0.15, pitch=0.9, gain_db=6.0)) < delta
         assert _distance(brain, plain, Take(voice, "i")) > 2 * delta
+
+
+@needs_espeak
+def test_another_speaker_of_the_same_vowel_lands_within_delta_where_the_mean_cepstrum_did_not() -> None:
+    """en+f4 is en+f2's phonemes with its formants scaled (espeak-ng's voice variants); en-us says the
+    man's /e/ and /ae/ nearly as the synthesizer's Peterson & Barney man does."""
+    envelope = Brain.create(BrainConfig(seed=3))
+    mean = Brain.create(BrainConfig(seed=3, delta=5.5), ear_view=MEAN_VIEW)
+    for first, second, vowel, other in (("en+f2", "en+f4", "e", "i"), ("man", "en-us", "ae", "e")):
+        plain, said, different = Take(first, vowel), Take(second, vowel), Take(first, other)
+        assert _distance(envelope, plain, said) < envelope.config.delta < _distance(envelope, plain, different)
+        assert _distance(mean, plain, said) > mean.config.delta
