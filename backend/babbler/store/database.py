@@ -64,6 +64,7 @@ from babbler.store.records import (
     encode_action,
     encode_context,
     encode_json,
+    hl_of,
 )
 from babbler.store.schema import MIGRATIONS, Migration, migrate
 
@@ -77,8 +78,8 @@ CHECKPOINTS_KEPT = 3
 _TICK_AT_ONCE = (
     "WITH n AS (UPDATE robots SET last_seq = last_seq + 1 WHERE id = ? AND EXISTS (SELECT 1 FROM sessions"
     " WHERE id = ? AND robot_id = ? AND ended_at IS NULL) RETURNING last_seq)"
-    ", u AS (INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, action, hl, teacher,"
-    " target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, (SELECT last_seq FROM n))"
+    ", u AS (INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, action, teacher,"
+    " target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, (SELECT last_seq FROM n))"
     " RETURNING id, robot_id, seq)"
     " INSERT INTO tick_contexts (utterance_id, robot_id, seq, context) SELECT id, robot_id, seq, ? FROM u"
     " RETURNING utterance_id AS id"
@@ -259,7 +260,6 @@ class SqlStore:
             None if record.context_id is None else int(record.context_id),
             int(bool(record.is_new_context)),
             encode_action(record.action),
-            None if record.hl is None else encode_json(record.hl, "hl"),
             record.teacher,
             record.target,
             None if record.distance is None else float(record.distance),
@@ -286,7 +286,7 @@ class SqlStore:
             seq = _next_seq(db, record.robot_id)
             utterance_id = db.new_id(
                 "INSERT INTO utterances (session_id, robot_id, tick, context_id, is_new_context, action,"
-                " hl, teacher, target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                " teacher, target, distance, created_at, seq) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
                 (*values, seq),
             )
             db.run("INSERT INTO tick_contexts (utterance_id, robot_id, seq, context) VALUES (?, ?, ?, ?)",
@@ -470,13 +470,14 @@ class SqlStore:
         ``limit`` keeps the newest ``limit`` rows. Each row has ``id``, ``session_id``,
         ``tick``, ``created_at``, ``teacher``, ``target``, ``distance``, ``context_id``,
         ``is_new_context``, ``reward`` (label of the newest applied, not undone reward, or
-        None), ``action`` (10 floats or None) and ``hl`` (dict or None). Contexts are left out.
+        None), ``action`` (10 floats or None) and ``hl`` (dict or None, computed from the action). Contexts are
+        left out.
         """
         if limit is not None:
             check_count(limit, "limit")
         query = (
             "SELECT u.id, u.session_id, u.tick, u.created_at, u.teacher, u.target, u.distance, u.context_id,"
-            " u.is_new_context, u.action, u.hl, (SELECT r.label FROM rewards r WHERE r.utterance_id = u.id"
+            " u.is_new_context, u.action, (SELECT r.label FROM rewards r WHERE r.utterance_id = u.id"
             " AND r.applied = 1 AND r.undone_at IS NULL ORDER BY r.id DESC LIMIT 1) AS reward"
             " FROM utterances u WHERE u.robot_id = ?"
         )
@@ -789,6 +790,7 @@ def _reward(row: RowMapping) -> RewardRow:
 
 
 def _tick(row: RowMapping, rewards: tuple[RewardRow, ...]) -> TickRow:
+    action = decode_action(row["action"])
     return TickRow(
         id=row["id"],
         session_id=row["session_id"],
@@ -798,8 +800,8 @@ def _tick(row: RowMapping, rewards: tuple[RewardRow, ...]) -> TickRow:
         context_id=row["context_id"],
         is_new_context=bool(row["is_new_context"]),
         context=decode_context(row["context"]),
-        action=decode_action(row["action"]),
-        hl=None if row["hl"] is None else json.loads(row["hl"]),
+        action=action,
+        hl=hl_of(action),
         teacher=row["teacher"],
         target=row["target"],
         distance=row["distance"],
@@ -822,5 +824,5 @@ def _history_row(row: RowMapping) -> dict[str, Any]:
         "is_new_context": bool(row["is_new_context"]),
         "reward": row["reward"],
         "action": None if action is None else action.tolist(),
-        "hl": None if row["hl"] is None else json.loads(row["hl"]),
+        "hl": hl_of(action),
     }

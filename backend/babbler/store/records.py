@@ -1,7 +1,10 @@
 """What goes into the store and what comes out: plain dataclasses, validated at the edge.
 
 Arrays are stored as little-endian bytes: a context is 725 ``float32`` (2900 bytes), an
-action 10 ``float64`` (80 bytes), so both come back bit for bit.
+action 10 ``float32`` (40 bytes; schema version 3, before it 10 ``float64``). A context comes back
+bit for bit; an action comes back as the float32 it was rounded to (a relative error below 6e-8,
+far under what the mouth or the report can tell apart), and its HL values are computed from it
+(:func:`hl_of`), not stored.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import numpy as np
 
 from babbler.brain.context import CONTEXT_DIM, MOUTH_DIM
 from babbler.learners.base import LABELS  # the one list of reward labels
+from babbler.mouth.hl_space import CONTROLS
 
 ACTION_DIM = MOUTH_DIM  # an action is the mouth's part of a context
 HL_DIM = 10
@@ -24,7 +28,9 @@ REWARD_VALUE: dict[str, int] = {"good": 1, "none": 0, "bad": -1}
 SQLITE_MAX_INT = 2**63 - 1
 
 _CONTEXT_DTYPE = np.dtype("<f4")
-_ACTION_DTYPE = np.dtype("<f8")
+_ACTION_DTYPE = np.dtype("<f4")
+_HL_LOW = np.array([control.low for control in CONTROLS])
+_HL_SPAN = np.array([control.span for control in CONTROLS])
 
 
 @dataclass(frozen=True)
@@ -76,7 +82,8 @@ class TickRecord:
         is_new_context: whether the context was stored as new this tick.
         context: (725,) float32, finite: the raw context (ear 715, mouth 10).
         action: (10,) float in [0, 1], finite: the action uttered, or None for silence.
-        hl: the 10 HL values of the action in physical units (name -> value), or None.
+        hl: the 10 HL values of the action in physical units (name -> value), or None; checked but
+            not stored: a row read back has :func:`hl_of` its stored action.
         teacher: name of the teacher in charge.
         target: the vowel the teacher wanted, when known.
         distance: >= 0, distance of the utterance to the target, when known.
@@ -156,7 +163,8 @@ class TickRow(TickRecord):
     """One logged tick read back: a :class:`TickRecord` with its id, ``seq`` and rewards.
 
     ``context`` is (725,) float32 — (0,) once no kept checkpoint replays the tick — and ``action``
-    (10,) float64 or None, decoded from the stored bytes. ``rewards`` are the reward events naming this utterance, in arrival order
+    (10,) float64 (float32 values) or None, decoded from the stored bytes; ``hl`` is :func:`hl_of` it.
+    ``rewards`` are the reward events naming this utterance, in arrival order
     (:meth:`~babbler.store.Store.ticks_after`); in the event stream of
     :meth:`~babbler.store.Store.events_after` it is empty, rewards being events of their own.
     """
@@ -312,12 +320,25 @@ def decode_context(blob: bytes | None) -> np.ndarray:
 
 
 def encode_action(action: np.ndarray | None) -> bytes | None:
+    """10 little-endian float32 (40 bytes), or None for silence."""
     return None if action is None else action.astype(_ACTION_DTYPE).tobytes()
 
 
 def decode_action(blob: bytes | None) -> np.ndarray | None:
     """(10,) float64 from the stored bytes, or None for silence."""
     return None if blob is None else np.frombuffer(blob, dtype=_ACTION_DTYPE).astype(np.float64)
+
+
+def hl_of(action: np.ndarray | None) -> dict[str, float] | None:
+    """The HL values (name -> physical units) of a stored action, or None for silence.
+
+    The same linear map as :func:`babbler.mouth.hl_space.from_unit`, without its feasibility
+    check: a logged action is shown as it was, feasible or not.
+    """
+    if action is None:
+        return None
+    values = _HL_LOW + np.asarray(action, dtype=np.float64) * _HL_SPAN
+    return {control.name: float(value) for control, value in zip(CONTROLS, values, strict=True)}
 
 
 def encode_json(value: Any, name: str) -> str:

@@ -28,6 +28,11 @@ replay the tick) is a row of ``tick_contexts``, deleted once the tick is at or b
 kept checkpoint: no resume reads it again (the checkpoint holds what the brain learned from
 it). Everything else of the tick stays (its action, HL values, target, distance, rewards).
 A table of its own, so that deleting contexts frees whole pages that new ticks reuse.
+
+From version 3, a tick row is compact: its action is 10 float32 (40 bytes, was 10 float64), its
+HL values are not stored (they are a fixed linear map of the action, computed on reading:
+:func:`babbler.store.records.hl_of`), and the index of ticks by session is gone (a session's
+history is read through the robot's tick index, filtered by session).
 """
 
 from __future__ import annotations
@@ -36,6 +41,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 from alembic.operations import Operations
 from alembic.runtime.migration import MigrationContext
 from sqlalchemy import (
@@ -185,8 +191,32 @@ def _contexts_apart(op: Operations) -> None:
     op.execute("ALTER TABLE utterances DROP COLUMN context")
 
 
+_REWRITE_PAGE = 512  # actions rewritten per statement by the version-3 migration
+
+
+def _compact_ticks(op: Operations) -> None:
+    """Version 3: actions as float32, no stored HL values, no index of ticks by session."""
+    connection = op.get_bind()
+    last = 0
+    while True:
+        rows = connection.execute(
+            text("SELECT id, action FROM utterances WHERE id > :last AND action IS NOT NULL ORDER BY id LIMIT :n"),
+            {"last": last, "n": _REWRITE_PAGE},
+        ).all()
+        if not rows:
+            break
+        rewritten = [{"id": row[0], "action": np.frombuffer(row[1], "<f8").astype("<f4").tobytes()}
+                     for row in rows if len(row[1]) == 80]  # 10 float64, as versions 1 and 2 wrote them
+        if rewritten:
+            connection.execute(text("UPDATE utterances SET action = :action WHERE id = :id"), rewritten)
+        last = rows[-1][0]
+    op.drop_index("utterances_by_session", table_name="utterances")
+    op.execute("ALTER TABLE utterances DROP COLUMN hl")
+
+
 MIGRATIONS: tuple[Migration, ...] = (Migration(version=1, statements=(_create_v1,)),
-                                     Migration(version=2, statements=(_contexts_apart,)))
+                                     Migration(version=2, statements=(_contexts_apart,)),
+                                     Migration(version=3, statements=(_compact_ticks,)))
 LATEST_VERSION = MIGRATIONS[-1].version
 
 _VERSIONS = Table(

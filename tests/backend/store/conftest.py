@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from sqlalchemy import create_engine, text
 
+from babbler.mouth.hl_space import CONTROLS
 from babbler.store import TickRecord, open_store
 
-HL_NAMES = ("f0", "oq", "tl", "ap", "f1", "f2", "f3", "b1", "b2", "b3")
 
 
 @pytest.fixture
@@ -50,6 +50,7 @@ def make_tick(robot, session):
 
     def make(tick, silent=False, **fields):
         rng = np.random.default_rng(tick)
+        action = None if silent else rng.random(10)
         values = dict(
             session_id=session,
             robot_id=robot,
@@ -57,8 +58,9 @@ def make_tick(robot, session):
             context_id=tick % 5,
             is_new_context=tick % 5 == 0,
             context=rng.standard_normal(725).astype(np.float32),
-            action=None if silent else rng.random(10),
-            hl=None if silent else {name: float(rng.uniform(0, 1000)) for name in HL_NAMES},
+            action=action,
+            # the mouth's HL values of the action: what the loop logs, and what a row read back computes
+            hl=None if silent else {c.name: c.low + float(a) * c.span for c, a in zip(CONTROLS, action)},
             teacher="st1",
             target=None if silent else "a",
             distance=None if silent else float(rng.random()),

@@ -31,7 +31,7 @@ def test_history_rows_are_json_and_in_tick_order(store, robot, logged, make_tick
     assert json.loads(json.dumps(rows)) == rows
     assert [row["reward"] for row in rows] == ["good", None, "bad", None, None]
     assert rows[1]["action"] is None and rows[1]["hl"] is None
-    assert len(rows[0]["action"]) == 10 and rows[0]["hl"] == make_tick(0).hl
+    assert len(rows[0]["action"]) == 10 and rows[0]["hl"] == pytest.approx(make_tick(0).hl, rel=1e-6)
     assert "context" not in rows[0]
 
 

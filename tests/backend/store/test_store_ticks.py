@@ -6,7 +6,7 @@ import pytest
 from babbler.store import NotFoundError, RewardRow, RewardUndo, TickRow
 
 
-def test_tick_round_trip_is_exact(store, robot, make_tick):
+def test_tick_round_trip_is_exact_but_for_the_action_rounded_to_float32(store, robot, make_tick):
     record = make_tick(3)
     utterance = store.record_tick(record)
     (row,) = store.ticks_after(robot, -1)
@@ -14,8 +14,8 @@ def test_tick_round_trip_is_exact(store, robot, make_tick):
     assert row.context.dtype == np.float32 and row.context.shape == (725,)
     np.testing.assert_array_equal(row.context, record.context)
     assert row.action.dtype == np.float64
-    np.testing.assert_array_equal(row.action, record.action)
-    assert row.hl == record.hl
+    np.testing.assert_array_equal(row.action, record.action.astype(np.float32))
+    assert row.hl == pytest.approx(record.hl, rel=1e-6)  # computed from the float32 action
     for name in ("session_id", "robot_id", "context_id", "is_new_context", "teacher", "target", "distance"):
         assert getattr(row, name) == getattr(record, name)
     assert row.created_at == record.created_at and row.rewards == ()
