@@ -240,8 +240,8 @@ def encode_audio(kind: int, utterance_id: int, sample_rate: int, samples: np.nda
     return AUDIO_HEADER.pack(AUDIO_MAGIC, kind, utterance_id, sample_rate) + pcm.tobytes()
 
 
-def decode_audio(frame: bytes, max_samples: int) -> tuple[int, int, int, np.ndarray]:
-    """(kind, utterance id, sample rate, float32 samples (n,)) of a binary frame.
+def audio_header(frame: bytes, max_samples: int) -> tuple[int, int, int, int]:
+    """(kind, utterance id, sample rate, number of samples) of a binary frame, its samples not read.
 
     Raises:
         AudioFrameError: naming the problem.
@@ -260,7 +260,17 @@ def decode_audio(frame: bytes, max_samples: int) -> tuple[int, int, int, np.ndar
         raise AudioFrameError("audio frame has an odd number of PCM bytes (int16 samples expected)")
     if len(body) // 2 > max_samples:
         raise AudioFrameError(f"audio frame has {len(body) // 2} samples, more than {max_samples}")
-    samples = np.frombuffer(body, dtype="<i2").astype(np.float32) / 32768.0
+    return kind, utterance_id, sample_rate, len(body) // 2
+
+
+def decode_audio(frame: bytes, max_samples: int) -> tuple[int, int, int, np.ndarray]:
+    """(kind, utterance id, sample rate, float32 samples (n,)) of a binary frame.
+
+    Raises:
+        AudioFrameError: naming the problem.
+    """
+    kind, utterance_id, sample_rate, _ = audio_header(frame, max_samples)
+    samples = np.frombuffer(memoryview(frame)[AUDIO_HEADER.size :], dtype="<i2").astype(np.float32) / 32768.0
     return kind, utterance_id, sample_rate, samples
 
 

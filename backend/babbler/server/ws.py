@@ -46,6 +46,7 @@ from babbler.server.protocol import (
     TeacherMessage,
     UndoMessage,
     client_message_adapter,
+    audio_header,
     decode_audio,
 )
 from babbler.server.settings import Settings
@@ -66,6 +67,7 @@ CLOSE_FULL = 1013
 FLOOD_WINDOW_S = 10.0
 SEND_QUEUE = 512  # messages waiting for a slow page; beyond, new ones are dropped for it
 HOST_QUEUE = 2  # host snapshots waiting for a slow host page (each can be ~100 KB)
+AUDIO_QUEUE = 4  # microphone frames of one socket waiting for the ear (each at most max_message_bytes)
 
 
 class SocketPeer:
@@ -390,25 +392,73 @@ class _AudioBudget:
         return True
 
 
-def _dispatch_audio(frame: bytes, peer: SocketPeer, session: LiveSession, max_samples: int, gate: _Gate,
-                    budget: _AudioBudget) -> None:
-    try:
-        kind, utterance_id, sample_rate, samples = decode_audio(frame, max_samples)
-    except AudioFrameError as error:
-        peer.error("bad_audio", str(error))
-        return
-    if kind != KIND_MICROPHONE:
-        peer.error("bad_audio", f"a page may send only microphone audio (kind {KIND_MICROPHONE}), not kind {kind}")
-        return
-    if not budget.take(len(samples) / sample_rate):
-        if gate.should_report():
-            gate.metrics.limit("audio_rate", f"{gate.who}: more than {budget.rate:g} s of audio per second")
-            peer.error("rate_limited", f"more than {budget.rate:g} seconds of audio per second: audio is being dropped")
-        return
-    try:
-        session.hear(samples, sample_rate, echo=utterance_id != 0)
-    except ValueError as error:
-        peer.error("bad_audio", f"the ear cannot take this audio: {error}")
+class _AudioLane:
+    """One socket's microphone frames, heard in arrival order off the event loop.
+
+    On the loop a frame costs only its header's checks and the audio budget; its samples are
+    decoded and heard (converted, checked, and the ear run when enough is pending) in a worker
+    thread, under the hub's compute slots like a tick. One task per socket takes the frames in
+    order; at most :data:`AUDIO_QUEUE` wait, and a frame that finds the queue full is dropped
+    (reported as ``rate_limited``), so a page whose audio the ear cannot keep up with does not
+    grow the server's memory.
+    """
+
+    def __init__(self, peer: SocketPeer, session: LiveSession, compute: asyncio.Semaphore, max_samples: int,
+                 gate: _Gate, budget: _AudioBudget) -> None:
+        self.peer, self.session, self.compute, self.max_samples = peer, session, compute, max_samples
+        self.gate, self.budget = gate, budget
+        self.frames: asyncio.Queue[bytes] = asyncio.Queue(maxsize=AUDIO_QUEUE)
+        self.task = asyncio.create_task(self._hear_in_order())
+
+    def offer(self, frame: bytes) -> None:
+        """Check a frame's header and the budget (on the loop) and queue it for the ear."""
+        try:
+            kind, _, sample_rate, samples = audio_header(frame, self.max_samples)
+        except AudioFrameError as error:
+            self.peer.error("bad_audio", str(error))
+            return
+        if kind != KIND_MICROPHONE:
+            self.peer.error("bad_audio", f"a page may send only microphone audio (kind {KIND_MICROPHONE}), "
+                                         f"not kind {kind}")
+            return
+        if not self.budget.take(samples / sample_rate):
+            self._dropped(f"more than {self.budget.rate:g} seconds of audio per second")
+            return
+        try:
+            self.frames.put_nowait(frame)
+        except asyncio.QueueFull:
+            self._dropped(f"{AUDIO_QUEUE} audio frames are already waiting for the ear")
+
+    def close(self) -> None:
+        self.task.cancel()
+
+    def _dropped(self, why: str) -> None:
+        if self.gate.should_report():
+            self.gate.metrics.limit("audio_rate", f"{self.gate.who}: {why}")
+            self.peer.error("rate_limited", f"{why}: audio is being dropped")
+
+    async def _hear_in_order(self) -> None:
+        while True:
+            frame = await self.frames.get()
+            try:
+                async with self.compute:
+                    problem = await asyncio.to_thread(self._hear, frame)
+            except Exception:
+                log.exception("a microphone frame could not be heard")
+                problem = "the server could not hear that frame"
+            if problem is not None:
+                self.peer.error("bad_audio", problem)
+
+    def _hear(self, frame: bytes) -> str | None:
+        """Decode and hear one frame (worker thread); what was wrong with it, or None."""
+        try:
+            _, utterance_id, sample_rate, samples = decode_audio(frame, self.max_samples)
+            self.session.hear(samples, sample_rate, echo=utterance_id != 0)
+        except AudioFrameError as error:
+            return str(error)
+        except ValueError as error:
+            return f"the ear cannot take this audio: {error}"
+        return None
 
 
 async def _open(websocket: WebSocket) -> tuple[Settings, LiveHub, Access] | None:
@@ -454,8 +504,11 @@ async def _serve_robot(websocket: WebSocket, robot_id: int, settings: Settings, 
     max_samples = max(0, (settings.max_message_bytes - AUDIO_HEADER.size) // 2)
     budget = _AudioBudget(settings)
     session: LiveSession | None = None
+    lane: _AudioLane | None = None
     try:
         session = await _handshake(websocket, peer, gate, hub, robot_id, settings, access, place)
+        if session is not None:
+            lane = _AudioLane(peer, session, hub.compute, max_samples, gate, budget)
         while session is not None:
             message = await _receive(websocket)
             received = time.perf_counter()
@@ -464,14 +517,16 @@ async def _serve_robot(websocket: WebSocket, robot_id: int, settings: Settings, 
             try:
                 if message.get("text") is not None:
                     await _dispatch_text(message["text"], peer, session, received)
-                elif message.get("bytes") is not None:
-                    _dispatch_audio(message["bytes"], peer, session, max_samples, gate, budget)
+                elif message.get("bytes") is not None and lane is not None:
+                    lane.offer(message["bytes"])
             except Exception:
                 log.exception("robot %s: a message could not be handled", robot_id)
                 peer.error("internal", "the server could not handle that message; the robot carries on")
     except (WebSocketDisconnect, NotFoundError):
         pass
     finally:
+        if lane is not None:
+            lane.close()
         hub.release(session, peer, peer.stop)
 
 

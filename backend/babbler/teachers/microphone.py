@@ -13,8 +13,8 @@ is one second of silence. An utterance counts once it has lasted
 if it is shorter: a tick that falls in the first instants of a vowel still answers the
 vowel before, instead of a few frames of onset (docs/decisions/one-vowel-one-context.md).
 
-Cost. Chunks are only *queued* when they arrive (on the event loop: a finiteness and rate
-check and their RMS); the ear runs when the robot needs its input (:meth:`MicrophoneContext.ear`,
+Cost. Chunks are only *queued* when they arrive (a finiteness and rate check and their RMS,
+in the socket's audio worker thread: :class:`babbler.server.ws._AudioLane`); the ear runs when the robot needs its input (:meth:`MicrophoneContext.ear`,
 once per tick, in the tick's worker thread): the queued chunks go through the ear in as few
 pushes as the voiced chunk and rate changes allow — the stream up to the last voiced chunk,
 a snapshot, then the rest. That is the same stream, cut differently (the frames agree to
@@ -50,8 +50,8 @@ class MicrophoneContext:
         silence: (715,) the ear vector of silence (the body's ``silence_features``).
         voice_rms: RMS (full scale 1.0) from which a chunk counts as voice.
 
-    Thread safety: :meth:`push` (the event loop) and :meth:`ear` (a worker thread) may run at
-    the same time.
+    Thread safety: :meth:`push` (a socket's audio thread; several pages may push at once) and
+    :meth:`ear` (the tick's worker thread) may run at the same time.
     """
 
     def __init__(self, silence: np.ndarray, voice_rms: float) -> None:

@@ -304,16 +304,15 @@ class LiveSession:
                 return
             try:
                 async with self.compute:
-                    tick, view = await asyncio.to_thread(self._compute_tick)
+                    tick, view, voice, prompt = await asyncio.to_thread(self._compute_tick_frames)
             except Exception as error:
                 await self._recover(error)
                 return
         due = min(due, tick.time)
-        if tick.audio is not None:
-            self._broadcast_bytes(encode_audio(KIND_UTTERANCE, tick.utterance_id, self.body.sample_rate, tick.audio),
-                                  self._latency_probe())
-        if tick.prompt is not None:
-            self._broadcast_bytes(encode_audio(KIND_PROMPT, 0, self.body.sample_rate, tick.prompt))
+        if voice is not None:
+            self._broadcast_bytes(voice, self._latency_probe())
+        if prompt is not None:
+            self._broadcast_bytes(prompt)
         if self.metrics is not None:
             self.metrics.ticks.add(self.clock.now() - due)
         self._states.put_nowait((tick, view, due))
@@ -334,6 +333,14 @@ class LiveSession:
                 self.latencies.append(time.perf_counter() - started)
 
         return sent
+
+    def _compute_tick_frames(self) -> tuple[TickResult, dict[str, Any], bytes | None, bytes | None]:
+        """:meth:`_compute_tick` and the binary frames of its voice and prompt, encoded in this worker thread."""
+        tick, view = self._compute_tick()
+        rate = self.body.sample_rate
+        voice = None if tick.audio is None else encode_audio(KIND_UTTERANCE, tick.utterance_id, rate, tick.audio)
+        prompt = None if tick.prompt is None else encode_audio(KIND_PROMPT, 0, rate, tick.prompt)
+        return tick, view, voice, prompt
 
     def _compute_tick(self) -> tuple[TickResult, dict[str, Any]]:
         """One tick of the loop (worker thread, under the lock), and what its state shows then.
