@@ -58,6 +58,7 @@ from babbler.brain.clock import RealClock, VirtualClock
 from babbler.brain.context import EAR_DIM
 from babbler.brain.rows import UTTERANCE_ROWS_KEPT, UtteranceRows
 from babbler.store import RewardRow, RewardUndo, Session, Store, TickRecord, TickRow
+from babbler.store.records import as_logged
 from babbler.teachers.human import HumanTeacher
 from babbler.teachers.port import Reward, RobotTeacher, SchedulesRewards, Utterance
 from babbler.teachers.robot import DEFAULT_VOICE_RMS, build_teacher
@@ -349,7 +350,8 @@ class TeachingSession:
                 teacher=self.teacher.name, target=getattr(judgement, "vowel", None),
                 distance=getattr(judgement, "hl_distance", None), created_at=tick.time))
         same_action = (logged.action is None and tick.action is None) or (
-            logged.action is not None and tick.action is not None and np.array_equal(logged.action, tick.action))
+            logged.action is not None and tick.action is not None
+            and np.array_equal(logged.action, as_logged(tick.action)))
         if logged.tick != tick.tick or logged.context_id != tick.context_id or not same_action:
             self.mismatches += 1
             log.warning("robot %s: the recomputed tick %s disagrees with the log", self.robot_id, logged.tick)

@@ -141,11 +141,18 @@ class Learner(ABC):
         if state.get("name") != self.name or int(state.get("dim", -1)) != self.dim:
             raise ValueError(f"state is for {state.get('name')!r} dim {state.get('dim')}, not {self.name!r} dim {self.dim}")
         self.seed = int(state["seed"])
-        self.start = np.asarray(state["start"], dtype=np.float64)
+        self.start = self._saved_point(state["start"], "start")
         self.steps = int(state["steps"])
         pending = state.get("pending")
-        self._pending = None if pending is None else np.asarray(pending, dtype=np.float64)
+        self._pending = None if pending is None else self._saved_point(pending, "pending")
         self._load_state(state["learner"])
+
+    def _saved_point(self, value: Any, name: str) -> np.ndarray:
+        """A saved point as a (dim,) float64 array in the box; ValueError if it is not one."""
+        point = np.asarray(value, dtype=np.float64)
+        if point.shape != (self.dim,) or not np.all(np.isfinite(point)):
+            raise ValueError(f"the saved {name} must be {self.dim} finite numbers, got shape {point.shape}")
+        return point
 
     def options(self) -> dict[str, Any]:
         """The constructor keyword options (plain values) needed to rebuild this learner.

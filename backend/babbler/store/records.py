@@ -296,6 +296,11 @@ def decode_action(blob: bytes | None) -> np.ndarray | None:
     return None if blob is None else np.frombuffer(blob, dtype=_ACTION_DTYPE).astype(np.float64)
 
 
+def as_logged(action: np.ndarray | None) -> np.ndarray | None:
+    """``action`` (10,) as a row read back holds it: rounded to float32, as float64; None for silence."""
+    return decode_action(encode_action(action))
+
+
 def hl_of(action: np.ndarray | None) -> dict[str, float] | None:
     """The HL values (name -> physical units) of a stored action, or None for silence.
 

@@ -184,6 +184,19 @@ def _learner(tree: dict) -> dict:
     return learners[sorted(learners)[0]]["learner"]
 
 
+def _float_array(state: dict) -> tuple[dict, str]:
+    """The first float array in a learner's state (depth first), as (its dict, its key): any learner's."""
+    for key, value in state.items():
+        if isinstance(value, np.ndarray) and value.dtype.kind == "f" and value.ndim == 1 and value.size:
+            return state, key
+        if isinstance(value, dict):
+            try:
+                return _float_array(value)
+            except LookupError:
+                continue
+    raise LookupError("the learner's state holds no float array")
+
+
 @pytest.mark.parametrize("field, value", [("next_utterance_id", 2**63 - 2), ("tick_count", 2**62)])
 def test_counters_near_the_int64_limit_are_refused(school, field: str, value: int) -> None:
     client, brain = school
@@ -201,18 +214,21 @@ def test_non_finite_or_huge_learner_state_is_refused(school, value: float) -> No
     client, brain = school
 
     def poison(tree: dict) -> None:
-        point = _learner(tree)["point"]
-        point[0] = value
+        holder, key = _float_array(_learner(tree))
+        holder[key][0] = value
+        names.append(key)
 
-    _refused(client, _edit_tree(brain, poison), "cannot tick", "point")
+    names: list[str] = []
+    edited = _edit_tree(brain, poison)
+    _refused(client, edited, "cannot tick", names[0])
 
 
 def test_a_learner_whose_shapes_do_not_match_the_config_is_refused(school) -> None:
     client, brain = school
 
     def reshape(tree: dict) -> None:
-        learner = _learner(tree)
-        learner["point"] = np.concatenate([learner["point"], [0.5]])
+        holder, key = _float_array(_learner(tree))
+        holder[key] = np.concatenate([holder[key], [0.5]])
 
     detail = _refused(client, _edit_tree(brain, reshape))
     assert "brain" in detail

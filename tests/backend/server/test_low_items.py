@@ -108,7 +108,7 @@ def test_a_contexts_sound_is_rendered_once(client: TestClient, robot: int, conne
     assert rendered_wav.cache_info().hits == hits + 1
 
 
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the learner's own arithmetic on the NaN edges
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the learner's own arithmetic on the NaN particles
 def test_a_gallery_of_a_corrupt_brain_is_a_clear_409(tmp_path: Path) -> None:
     with TestClient(create_app(make_settings(tmp_path, reconnect_grace=0))) as client:
         robot = client.post("/api/robots", json={"name": "Ada", "seed": 1}).json()["id"]
@@ -117,7 +117,7 @@ def test_a_gallery_of_a_corrupt_brain_is_a_clear_409(tmp_path: Path) -> None:
         checkpoint = store.latest_checkpoint(robot)
         learners = checkpoint.brain_tree["brain"]["learners"]
         context = sorted(learners)[0]
-        learners[context]["learner"]["posterior"]["edges"][...] = np.nan  # as no import lets in any more
+        learners[context]["learner"]["posterior"]["points"][...] = np.nan  # as no import lets in any more
         store.save_checkpoint(robot, checkpoint.tick, checkpoint.brain_tree)
         for path in (f"/api/robots/{robot}/gallery", f"/api/robots/{robot}/contexts/{context}/audio.wav"):
             response = client.get(path)

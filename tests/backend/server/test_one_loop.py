@@ -12,6 +12,7 @@ from babbler.brain.brain import Brain, BrainConfig
 from babbler.brain.session import Pacing, TeachingSession
 from babbler.server.app import create_app
 from babbler.store import RewardRow, TickRow, open_store
+from babbler.store.records import as_logged
 from babbler.teachers.robot import build_teacher
 
 
@@ -50,7 +51,7 @@ def test_a_live_synthetic_lesson_is_the_headless_loop_at_the_same_times(tmp_path
                 row.tick, row.context_id, row.action is not None)
             np.testing.assert_array_equal(tick.raw_context, row.context)
             if row.action is not None:
-                np.testing.assert_array_equal(tick.action, row.action)
+                np.testing.assert_array_equal(as_logged(tick.action), row.action)
                 assert (tick.judgement.vowel, round(tick.judgement.hl_distance, 9)) == (
                     row.target, round(row.distance, 9))
         assert [(r.label, r.arrival, r.status == "applied") for r in delivered] == [

@@ -78,7 +78,7 @@ def test_brain_export_then_import_makes_an_equal_robot(client: TestClient, robot
                            headers={"content-type": "application/octet-stream"})
     assert imported.status_code == 201, imported.text
     copy = imported.json()
-    assert copy["name"] == "Copy" and copy["id"] != robot and copy["learner"] == "default"
+    assert copy["name"] == "Copy" and copy["id"] != robot and copy["learner"] == ROBOT_LEARNER
     again = client.get(f"/api/robots/{copy['id']}/brain")
     assert again.status_code == 200
 

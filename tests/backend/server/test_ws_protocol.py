@@ -12,13 +12,14 @@ from scipy.signal import resample_poly
 from server_testkit import live_session
 
 from babbler.body import Body
+from babbler.brain.babbling import ROBOT_LEARNER
 from babbler.server.protocol import KIND_MICROPHONE, encode_audio
 
 
 def test_hello_welcome_then_states_and_utterance_frames(client: TestClient, robot: int, connect) -> None:
     with connect(robot) as page:
         welcome = page.hello()
-        assert welcome["robot_id"] == robot and welcome["name"] == "Ada" and welcome["learner"] == "default"
+        assert welcome["robot_id"] == robot and welcome["name"] == "Ada" and welcome["learner"] == ROBOT_LEARNER
         assert welcome["teacher"] == "human" and welcome["pacing"] == "continuous"
         assert welcome["sample_rate"] == 11025 and welcome["tick_seconds"] == 0.1 and welcome["paused"] is False
         first = page.wait_state()

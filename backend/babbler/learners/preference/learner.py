@@ -87,7 +87,9 @@ class PreferenceLearner(Learner):
         self.learn_metric = check_flag("learn_metric", learn_metric)
         self.tempering = check_flag("tempering", tempering)
         self.prior_width = None if prior_width is None else tuple(float(w) for w in np.ravel(prior_width))
-        self.prior_mass = prior_mass
+        if isinstance(prior_mass, bool) or not (isinstance(prior_mass, (int, float)) and 0.0 < prior_mass < 1.0):
+            raise ValueError(f"prior_mass must be a number in (0, 1), got {prior_mass!r}")
+        self.prior_mass = float(prior_mass)
         prior = None if self.prior_width is None else WindowPrior(self.start, np.array(self.prior_width), prior_mass)
         self.posterior = ComparisonPosterior(self.dim, self.n_particles, self.max_comparisons, self.rng, prior)
         self.posterior.learn_metric, self.posterior.tempering = self.learn_metric, self.tempering
@@ -171,6 +173,6 @@ class PreferenceLearner(Learner):
 
     def _load_state(self, state: dict[str, Any]) -> None:
         self.rng.bit_generator.state = state["rng"]
-        self.previous = np.asarray(state["previous"], dtype=np.float64)
+        self.previous = self._saved_point(state["previous"], "previous utterance")
         self.posterior.load_state_dict(state["posterior"])
         self.drought = int(state.get("drought", 0))  # states saved before the drought rule had none

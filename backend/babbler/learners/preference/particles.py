@@ -288,6 +288,9 @@ class ComparisonPosterior:
         self.points = np.asarray(state["points"], dtype=np.float64)
         self.log_tau = np.asarray(state["log_tau"], dtype=np.float64)
         self.base = np.asarray(state["base"], dtype=np.float64)
+        n = len(self.points)
+        if self.points.shape != (n, self.dim) or self.log_tau.shape != (n,) or self.base.shape != (n,):
+            raise ValueError(f"the saved posterior's particles do not match its dimension {self.dim}")
         self.utterances = np.asarray(state["utterances"], dtype=np.float64).reshape(-1, self.dim)
         self.earlier = np.asarray(state["earlier"], dtype=np.intp)
         self.later = np.asarray(state["later"], dtype=np.intp)
