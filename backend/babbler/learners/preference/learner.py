@@ -31,13 +31,15 @@ from babbler.learners.preference.particles import ComparisonPosterior
 from babbler.learners.preference.prior import WindowPrior
 
 
-# A person who stays silent or keeps saying None / Bad is not rewarding the sound: after this many
-# labelled utterances without a Good the learner searches wider (issue: a robot never settles on a
-# sound its teacher does not reward), its least move doubling every SEARCH_AFTER more, up to
-# _SEARCH_MAX box units; a Good ends the drought.
+# A robot must never settle on a sound its teacher does not reward: when its last SEARCH_AFTER
+# utterances all sound the same (within _SAME_SOUND box units of their mean, or twice the teacher's
+# tie width as the posterior sees it) and none of the labels since the last Good was a Good, the
+# learner searches wider, its least move doubling every SEARCH_AFTER more labels without a Good, up to
+# _SEARCH_MAX box units. Rare Goods alone are no reason: under a halving bar (ST-1) they grow rare
+# while the learner is closing in, and its moves are then not the same sound.
 SEARCH_AFTER = 10
 _SEARCH_MAX = 0.25
-_SEARCH_BASE = 0.02
+_SAME_SOUND = 0.01
 
 
 class PreferenceLearner(Learner):
@@ -95,6 +97,7 @@ class PreferenceLearner(Learner):
         self.posterior.learn_metric, self.posterior.tempering = self.learn_metric, self.tempering
         self.previous = self.start.copy()
         self.drought = 0  # labelled utterances since the last Good
+        self.recent = np.zeros((0, self.dim))  # the last SEARCH_AFTER utterances
 
     def options(self) -> dict[str, Any]:
         return {"particles": self.n_particles, "max_comparisons": self.max_comparisons,
@@ -121,11 +124,14 @@ class PreferenceLearner(Learner):
         return np.clip(candidates, 0.0, 1.0)
 
     def search_radius(self) -> float:
-        """The least move (box units) from the previous utterance while no Good has come; 0 otherwise."""
-        if self.drought < SEARCH_AFTER:
+        """The least move (box units) from the previous utterance when the learner is stuck on one
+        unrewarded sound (see :data:`SEARCH_AFTER`); 0 otherwise."""
+        same = max(_SAME_SOUND, 2.0 * self.posterior.tie_width())
+        if self.drought < SEARCH_AFTER or len(self.recent) < SEARCH_AFTER:
             return 0.0
-        base = max(_SEARCH_BASE, 2.0 * self.posterior.tie_width())
-        return float(min(_SEARCH_MAX, base * 2.0 ** ((self.drought - SEARCH_AFTER) / SEARCH_AFTER)))
+        if np.max(np.linalg.norm(self.recent - self.recent.mean(axis=0), axis=1)) >= same:
+            return 0.0
+        return float(min(_SEARCH_MAX, 2.0 * same * 2.0 ** ((self.drought - SEARCH_AFTER) / SEARCH_AFTER)))
 
     def _pushed_out(self, candidates: np.ndarray, radius: float) -> np.ndarray:
         """``candidates`` moved away from the previous utterance to at least ``radius`` (box units)."""
@@ -161,6 +167,7 @@ class PreferenceLearner(Learner):
             self.posterior.add(self.previous, x, LABEL_INDEX[label])
             self.drought = 0 if label == "good" else self.drought + 1
         self.previous = x
+        self.recent = np.vstack([self.recent, x[None]])[-SEARCH_AFTER:]
 
     def best(self) -> np.ndarray:
         mean = self.posterior.mean()
@@ -169,10 +176,12 @@ class PreferenceLearner(Learner):
     # ----------------------------------------------------------- persistence
     def _state(self) -> dict[str, Any]:
         return {"rng": self.rng.bit_generator.state, "previous": self.previous.copy(),
-                "posterior": self.posterior.state_dict(), "drought": self.drought}
+                "posterior": self.posterior.state_dict(), "drought": self.drought, "recent": self.recent.copy()}
 
     def _load_state(self, state: dict[str, Any]) -> None:
         self.rng.bit_generator.state = state["rng"]
         self.previous = self._saved_point(state["previous"], "previous utterance")
         self.posterior.load_state_dict(state["posterior"])
-        self.drought = int(state.get("drought", 0))  # states saved before the drought rule had none
+        # States saved before the search rule had neither.
+        self.drought = int(state.get("drought", 0))
+        self.recent = np.asarray(state.get("recent", np.zeros((0, self.dim))), dtype=np.float64).reshape(-1, self.dim)
