@@ -348,31 +348,41 @@ class ListeningTeacher(Stage2Teacher):
         return self.start_listening_distance[vowel]
 
 
+# Formant changes smaller than this (Bark, F1-F3) go unheard in ordinary listening: Kewley-Port &
+# Watson (1994, JASA 95) measured about 0.1 Bark (14 Hz for F1, 1.5 % in the F2 region) for trained
+# listeners in quiet, and note thresholds several times larger outside the laboratory.
+LISTENER_JND = 0.3
+
+
 class ListenerTeacher(Stage2Teacher):
     """The perceptual listener of the teacher family, teaching the whole robot by ear.
 
-    It prompts like stage 2 and judges an answer by the Bark distance of its tracked F1-F3
-    to those of the vowel's target rendered in the robot's own voice
-    (:class:`~babbler.teachers.listener.ListenerPercept`); it never reads HL parameters.
-    ``D0`` is the rest posture's distance, so the ST-1 bar starts at half of it.
+    It prompts like stage 2 and judges an answer by the Bark distance of its tracked F1-F3 to
+    those of the vowel's target rendered in the robot's own voice
+    (:class:`~babbler.teachers.listener.ListenerPercept`); it never reads HL parameters. Like a
+    person it cannot hear differences below ``jnd`` (Bark): it perceives ``max(0, d - jnd)``, so
+    every answer within ``jnd`` of the target sounds right to it and is praised (ST-1's bar, which
+    halves after each Good, would otherwise shrink below what any ear can tell apart). ``D0`` is
+    the rest posture's perceived distance.
     """
 
     name = "listener"
 
     def __init__(self, body: Body, vowels: tuple[str, ...], seed: int = 0, error: float = 0.0,
                  abstain: float = 0.0, delay: float = 0.0, prompt_voice: str | None = None,
-                 variation: float = 0.015) -> None:
+                 variation: float = 0.015, jnd: float = LISTENER_JND) -> None:
         super().__init__(body, vowels, seed, error, abstain, delay, prompt_voice, variation)
+        self.jnd = validation.finite(jnd, "jnd (Bark)", 0.0)
         self.percepts = {v: ListenerPercept.from_audio(body.utter(self.targets[v], seed=0), body.sample_rate)
                          for v in self.vowels}
         rest = body.utter(body.rest_action, seed=0)
-        self.start_bark_distance = {v: self._bark(rest, v) for v in self.vowels}
+        self.start_bark_distance = {v: self._perceived(rest, v) for v in self.vowels}
 
-    def _bark(self, audio: np.ndarray, vowel: str) -> float:
-        return self.percepts[vowel].distance_of(audio, self.body.sample_rate)
+    def _perceived(self, audio: np.ndarray, vowel: str) -> float:
+        return max(0.0, self.percepts[vowel].distance_of(audio, self.body.sample_rate) - self.jnd)
 
     def _judged_distance(self, action: np.ndarray, audio: np.ndarray, vowel: str) -> float:
-        return self._bark(audio, vowel)
+        return self._perceived(audio, vowel)
 
     def _judged_start(self, vowel: str) -> float:
         return self.start_bark_distance[vowel]
