@@ -1,26 +1,34 @@
-"""How close each vowel got, as ``babbler train`` and ``babbler bench train`` report it."""
-
-import numpy as np
+"""What ``babbler train`` and ``babbler bench train`` say was learned: the one criterion of babbler.perceived_vowel."""
 
 from babbler.bench.train import _summarise
 from babbler.brain.training import TrainingRequest, train
+from babbler.perceived_vowel import LEARNED_BARK
 
 
-def test_training_reports_each_vowels_recent_and_closest_distance(tmp_path):
-    outcome = train(TrainingRequest(vowels=("a", "i"), teacher="stage1", max_ticks=80, seed=1,
-                                    stop_when_converged=False, db=tmp_path / "r.sqlite3"), progress=False)
+def test_training_says_when_each_vowel_sounded_learned_and_whether_it_held(tmp_path):
+    outcome = train(TrainingRequest(vowels=("a", "i"), teacher="listener", voice="man", max_ticks=400, seed=1,
+                                    db=tmp_path / "r.sqlite3"), progress=False)
+    assert outcome["learner"] == "preference" and outcome["voice"] == "man"
     for vowel in ("a", "i"):
         result = outcome["vowels"][vowel]
-        assert np.isfinite(result["recent_ratio"]) and 0.0 < result["closest_ratio"] <= result["recent_ratio"]
+        # Learned: an answer within 1 Bark, heard as the vowel; held: every answer of the last 100 ticks so.
+        assert result["learned_at"] is not None and 1 <= result["answers_to_learn"] <= result["answers"]
+        assert result["held"] == (result["recent_learned"] == 1.0) and result["recent_learned"] >= 0.8
+        assert result["recent_bark"] <= LEARNED_BARK
+    assert 0 <= outcome["silent"] <= outcome["answers"] and outcome["ticks"] <= 400
 
 
-def test_the_bench_summary_takes_the_median_over_seeds_and_skips_unanswered_vowels():
-    def run(seed, ratio):
-        return {"teacher": "listening", "error": 0.0, "seed": seed,
-                "vowels": {"a": {"converged_at": None, "recent_ratio": ratio},
-                           "u": {"converged_at": 10 * seed, "recent_ratio": None}}}
+def test_the_bench_summary_counts_learned_held_and_identified_runs_per_voice():
+    def run(seed, voice, needed, heard_as):
+        vowel = {"answers_to_learn": needed, "recent_bark": 0.2 * seed, "held": needed is not None,
+                 "heard_as": heard_as}
+        return {"teacher": "listener", "error": 0.0, "voice": voice, "seed": seed, "answers": 100,
+                "silent": seed, "vowels": {"a": vowel}}
 
-    rows = _summarise([run(1, 0.3), run(2, 0.1), run(3, 0.2)], ["a", "u"])
-    a, u = rows
-    assert a["recent_ratio"] == 0.2 and a["recent_ratios"] == [0.3, 0.1, 0.2] and a["converged"] == 0
-    assert u["recent_ratio"] is None and u["converged"] == 3 and u["median"] == 20.0
+    rows = _summarise([run(1, "man", 10, "a"), run(2, "man", 30, "ae"), run(3, "man", None, None),
+                       run(1, "child", 5, "a")], ["a"])
+    man, child = rows
+    assert (man["voice"], man["runs"], man["learned"], man["held"], man["identified"]) == ("man", 3, 2, 2, 1)
+    assert man["median"] == 20.0 and man["answers_to_learn"] == [10, 30, None]
+    assert man["recent_bark"] == 0.4 and man["silent_share"] == 6 / 300
+    assert (child["runs"], child["learned"], child["median"]) == (1, 1, 5.0)
