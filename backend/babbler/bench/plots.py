@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -37,6 +38,7 @@ LINESTYLES = ("-", "--", "-.", ":")
 FIGSIZE = (14.0, 9.0)  # inches; at DPI, 1400 x 900 px
 DPI = 100
 BAND = (25.0, 75.0)
+TITLE_WIDTH = 150  # characters per title line
 
 
 def load(path: Path) -> dict[str, Any]:
@@ -138,6 +140,7 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
     for ax in axes[len(teachers):]:
         fig.delaxes(ax)
     cap = int(config["cap"])
+    highest = 0.0  # the largest value drawn (rise figure)
     for ax, teacher in zip(axes, teachers):
         notes = []
         for i, learner in enumerate(config["learners"]):
@@ -156,7 +159,8 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
             ax.plot(x, median, color=colour, linestyle=style, linewidth=1.8, label=learner)
             if kind == "rise":
                 ax.plot(x, values.max(axis=0), color=colour, linestyle=":", linewidth=1.0)
-            median_steps = "-" if row["median"] is None else f"{row['median']:g}"
+                highest = max(highest, float(values.max()))
+            median_steps = ">cap" if row["median"] is None else f"{row['median']:g}"
             notes.append(f"{learner}: median {median_steps}, {row['failures']}/{row['runs']} failed")
         if kind == "curves":
             ax.axhline(1.0 / CONVERGENCE_FACTOR, color="black", linestyle="--", linewidth=1.0)
@@ -167,7 +171,8 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
         ax.set_xlim(1, cap)
         ax.axvline(cap, color="grey", linewidth=0.8)
         ax.set_title(teacher, fontsize=12)
-        ax.text(0.02, 0.02, "\n".join(notes), transform=ax.transAxes, fontsize=8, va="bottom",
+        ax.text(0.02, 0.02 if kind == "curves" else 0.98, "\n".join(notes), transform=ax.transAxes, fontsize=8,
+                va="bottom" if kind == "curves" else "top",
                 bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0})
         ax.grid(True, which="major", alpha=0.3)
     for i, ax in enumerate(axes[:len(teachers)]):
@@ -177,13 +182,18 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
         if i % columns == 0:
             ax.set_ylabel("distance produced / D0 (teacher's metric)" if kind == "curves"
                           else "worst rise so far / D0")
-    axes[0].legend(loc="upper right", fontsize=9)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=10, title="learner")
+    if kind == "rise":
+        top = max(float(config.get("rise_target", 0.2)), highest)
+        axes[0].set_ylim(-0.02 * top, 1.1 * top)
     what = ("median over runs of the distance of the utterance produced, 25-75 % band; dashed: convergence D0/20"
             if kind == "curves" else
             f"rise so far (rolling median, window {RISE_WINDOW}, over >= {RISE_STRETCH} utterances): median, "
             "25-75 % band, dotted: the largest run; dashed: target 0.2")
+    command = textwrap.fill(f"data: {command_of(config)}", width=TITLE_WIDTH, subsequent_indent="    ")
     fig.suptitle(f"d = {dim}, label error {error:g}, {placement} placement, {config['runs']} runs per cell, "
-                 f"cap {cap}: {what}\ndata: {command_of(config)}", fontsize=10)
+                 f"cap {cap}\n{what}\n{command}", fontsize=10)
     return fig
 
 
