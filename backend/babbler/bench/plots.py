@@ -3,7 +3,7 @@
 Reads the JSON that ``babbler bench teachers --sequences --json PATH`` wrote and draws, for
 every (dimension, label error rate, placement) of it, two PNGs into ``--out``:
 
-``{prefix}_d{d}_err{e}_{placement}.png``
+``{prefix}_curves_d{d}_err{e}_{placement}.png``
     one panel per teacher, one line per learner: the median over runs of the distance of the
     utterance actually produced, in the teacher's own metric, as a fraction of the start
     distance D0, against the utterance index (log-log), the 25-75 % band shaded and the
@@ -15,12 +15,14 @@ every (dimension, label error rate, placement) of it, two PNGs into ``--out``:
 
 A run stops at its converging utterance; from there it holds its last value, so the median
 drops below 1/20 exactly at the cell's median steps. A failed run (cap reached) continues to the
-cap and stays in the medians. Figures are drawn with matplotlib's headless Agg backend.
+cap and stays in the medians. Figures are drawn with matplotlib's headless Agg backend and saved
+as 256-colour PNGs (a third of the size of full-colour ones, the same to the eye).
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import textwrap
 from collections.abc import Sequence
@@ -39,6 +41,7 @@ FIGSIZE = (14.0, 9.0)  # inches; at DPI, 1400 x 900 px
 DPI = 100
 BAND = (25.0, 75.0)
 TITLE_WIDTH = 150  # characters per title line
+CURVE_LIMITS = (0.02, 30.0)  # y range of the curves (fractions of D0): the notes sit above 10
 
 
 def load(path: Path) -> dict[str, Any]:
@@ -136,13 +139,13 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
     teachers = [t for t in config["teachers"] if any((t, name) in cells for name in config["learners"])]
     rows, columns = _grid(len(teachers))
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
-    axes = fig.subplots(rows, columns, sharex=True, sharey=True, squeeze=False).ravel()
+    axes = fig.subplots(rows, columns, sharex=True, sharey=kind == "curves", squeeze=False).ravel()
     for ax in axes[len(teachers):]:
         fig.delaxes(ax)
     cap = int(config["cap"])
-    highest = 0.0  # the largest value drawn (rise figure)
     for ax, teacher in zip(axes, teachers):
         notes = []
+        highest = 0.0  # the panel's largest value drawn (rise figure)
         for i, learner in enumerate(config["learners"]):
             row = cells.get((teacher, learner))
             if row is None:
@@ -171,8 +174,12 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
         ax.set_xlim(1, cap)
         ax.axvline(cap, color="grey", linewidth=0.8)
         ax.set_title(teacher, fontsize=12)
-        ax.text(0.02, 0.02 if kind == "curves" else 0.98, "\n".join(notes), transform=ax.transAxes, fontsize=8,
-                va="bottom" if kind == "curves" else "top",
+        if kind == "curves":
+            ax.set_ylim(CURVE_LIMITS)
+        else:  # each panel its own scale (one listener run can rise by 17 D0), room for the notes above
+            top = max(float(config.get("rise_target", 0.2)), highest)
+            ax.set_ylim(-0.02 * top, 1.45 * top)
+        ax.text(0.98, 0.98, "\n".join(notes), transform=ax.transAxes, fontsize=8, va="top", ha="right",
                 bbox={"facecolor": "white", "alpha": 0.8, "linewidth": 0})
         ax.grid(True, which="major", alpha=0.3)
     for i, ax in enumerate(axes[:len(teachers)]):
@@ -184,9 +191,6 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
                           else "worst rise so far / D0")
     handles, labels = axes[0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=len(labels), fontsize=10, title="learner")
-    if kind == "rise":
-        top = max(float(config.get("rise_target", 0.2)), highest)
-        axes[0].set_ylim(-0.02 * top, 1.1 * top)
     what = ("median over runs of the distance of the utterance produced, 25-75 % band; dashed: convergence D0/20"
             if kind == "curves" else
             f"rise so far (rolling median, window {RISE_WINDOW}, over >= {RISE_STRETCH} utterances): median, "
@@ -198,19 +202,29 @@ def figure(data: dict[str, Any], dim: int, error: float, placement: str, kind: s
 
 
 def file_name(prefix: str, dim: int, error: float, placement: str, kind: str) -> str:
-    """``{prefix}[_rise]_d{dim}_err{error:g}_{placement}.png``."""
-    middle = "_rise" if kind == "rise" else ""
-    return f"{prefix}{middle}_d{dim}_err{error:g}_{placement}.png"
+    """``{prefix}_{kind}_d{dim}_err{error:g}_{placement}.png``."""
+    return f"{prefix}_{kind}_d{dim}_err{error:g}_{placement}.png"
 
 
-def draw_all(data: dict[str, Any], out: Path, prefix: str = "curves") -> list[Path]:
+def save(fig, path: Path) -> None:
+    """Saves ``fig`` at DPI to ``path`` as a PNG of 256 colours (median-cut palette)."""
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, dpi=DPI, format="png")
+    buffer.seek(0)
+    with Image.open(buffer) as image:
+        image.convert("RGB").quantize(colors=256).save(path, format="PNG", optimize=True)
+
+
+def draw_all(data: dict[str, Any], out: Path, prefix: str = "teachers") -> list[Path]:
     """Saves both figures of every (dimension, error, placement) of ``data`` into ``out``; returns their paths."""
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for dim, error, placement in groups(data):
         for kind in ("curves", "rise"):
             path = out / file_name(prefix, dim, error, placement, kind)
-            figure(data, dim, error, placement, kind).savefig(path, dpi=DPI)
+            save(figure(data, dim, error, placement, kind), path)
             written.append(path)
     return written
 
@@ -221,7 +235,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--json", type=Path, required=True, metavar="PATH",
                         help="a file written by `babbler bench teachers --sequences --json PATH`")
     parser.add_argument("--out", type=Path, required=True, metavar="DIR", help="folder for the PNGs")
-    parser.add_argument("--prefix", default="curves", help="file-name prefix (default curves)")
+    parser.add_argument("--prefix", default="teachers", help="file-name prefix (default teachers)")
     parser.set_defaults(func=run)
 
 

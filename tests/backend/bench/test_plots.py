@@ -60,9 +60,9 @@ def test_cli_writes_both_pngs(bench_json, tmp_path, capsys):
     out = tmp_path / "figures"
     assert main(["bench", "plots", "--json", str(bench_json), "--out", str(out)]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["curves_d3_err0.2_random.png", "curves_rise_d3_err0.2_random.png"]
+    assert names == ["teachers_curves_d3_err0.2_random.png", "teachers_rise_d3_err0.2_random.png"]
     assert all((out / name).read_bytes()[:8] == PNG_MAGIC for name in names)
-    assert "curves_d3_err0.2_random.png" in capsys.readouterr().out
+    assert "teachers_curves_d3_err0.2_random.png" in capsys.readouterr().out
 
 
 def test_a_file_without_sequences_is_refused(bench_json, tmp_path, capsys):
