@@ -76,7 +76,8 @@ class CMAES(Learner):
 
     def _reset(self) -> None:
         with warnings.catch_warnings():
-            # pycma says on import that its plotting needs matplotlib, which Babbler does not use.
+            # Without matplotlib pycma warns on import that it cannot plot; with it (the bench plots) it imports
+            # pyplot once per process (about 0.7 s). The learner never plots either way.
             warnings.simplefilter("ignore")
             import cma
 
