@@ -14,7 +14,8 @@ the page and the benchmarks — judges the *sound* by this module (``docs/learni
    other, different categories 1.5-4 Bark apart.
 3. **Identification.** The vowel a listener would write down: the most likely of Babbler's seven
    vowels under one Gaussian per vowel in Bark (F1, F2), fitted to Peterson & Barney's (1952)
-   tokens of the voice's speaker group (:mod:`babbler.mouth.peterson_barney`), equal priors.
+   tokens of the voice's speaker group (:mod:`babbler.mouth.peterson_barney`), equal priors, each
+   shifted by the tracker's bias on that vowel's target in the voice.
 
 A vowel is **learned** when an utterance is within :data:`LEARNED_BARK` of it *and* is
 identified as it. :data:`CLOSENESS_BARK` names the bands the page shows in words.
@@ -32,7 +33,7 @@ import numpy as np
 
 from babbler.acoustics import heard_formants
 from babbler.mouth.peterson_barney import pb_tokens
-from babbler.mouth.vowels import CORE_VOWELS, VOWEL_KEYS
+from babbler.mouth.vowels import CORE_VOWELS, VOWEL_KEYS, get_vowel
 from babbler.teachers.metrics import hz_to_bark
 
 __all__ = ["CLOSENESS_BARK", "HOLD_TICKS", "LEARNED_BARK", "Closeness", "Hearing", "hear", "identify",
@@ -78,10 +79,30 @@ def _classes(voice: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, np.nd
     return tuple(keys), np.array(means), np.array(inverses), np.array(logdets)
 
 
+@functools.cache
+def _tracker_bias(voice: str, keys: tuple[str, ...]) -> np.ndarray:
+    """(k, 2) Bark: what the tracker reads for each vowel's target in ``voice`` minus what the mouth was asked for.
+
+    In high voices LPC pulls F1 towards a harmonic (by up to about 0.5 Bark for a child's /e/), so a
+    measured F1 is compared with the Peterson & Barney class shifted by that class's own bias.
+    """
+    rows = []
+    for key in keys:
+        nominal = get_vowel(key).targets[voice]
+        measured = reference_formants(key, voice)
+        rows.append([hz_to_bark(measured[0]) - hz_to_bark(nominal["f1"]),
+                     hz_to_bark(measured[1]) - hz_to_bark(nominal["f2"])])
+    return np.array(rows, dtype=np.float64)
+
+
 def identify(formants: np.ndarray, voice: str) -> str:
-    """The vowel key Peterson & Barney's ``voice`` speakers' tokens make most likely for ``formants`` (Hz, F1 first)."""
+    """The vowel key Peterson & Barney's ``voice`` speakers' tokens make most likely for ``formants``.
+
+    ``formants`` (Hz, F1 first) are as the one tracker measures them in ``voice``: each class is
+    shifted by the tracker's own bias on that vowel (:func:`_tracker_bias`) before the comparison.
+    """
     keys, means, inverses, logdets = _classes(voice)
-    z = np.array([hz_to_bark(formants[0]), hz_to_bark(formants[1])]) - means      # (k, 2)
+    z = np.array([hz_to_bark(formants[0]), hz_to_bark(formants[1])]) - means - _tracker_bias(voice, keys)  # (k, 2)
     log_likelihood = -0.5 * (np.einsum("ki,kij,kj->k", z, inverses, z) + logdets)
     return keys[int(np.argmax(log_likelihood))]
 
