@@ -62,6 +62,14 @@ def reference_formants(vowel: str, voice: str) -> tuple[float, float, float]:
 
 
 @functools.cache
+def _reference_bark(vowel: str, voice: str) -> np.ndarray:
+    """(3,) Bark of :func:`reference_formants` (read-only: it is shared)."""
+    z = hz_to_bark(np.array(reference_formants(vowel, voice)))
+    z.setflags(write=False)
+    return z
+
+
+@functools.cache
 def _classes(voice: str) -> tuple[tuple[str, ...], np.ndarray, np.ndarray, np.ndarray]:
     """Per vowel of :data:`VOWEL_KEYS`: mean (2,), inverse covariance (2, 2) and log-determinant in Bark (F1, F2)."""
     tokens = pb_tokens()
@@ -160,5 +168,5 @@ def hear(audio: np.ndarray | None, sample_rate: int, voice: str, vowels: tuple[s
     if formants is None:
         return Hearing(None, None, {})
     z = hz_to_bark(formants)
-    distances = {v: float(np.mean(np.abs(z - hz_to_bark(np.array(reference_formants(v, voice)))))) for v in vowels}
+    distances = {v: float(np.mean(np.abs(z - _reference_bark(v, voice)))) for v in vowels}
     return Hearing(tuple(float(f) for f in formants), identify(formants, voice), distances)

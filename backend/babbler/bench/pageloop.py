@@ -29,19 +29,18 @@ import re
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from scipy.signal import resample_poly
 
+from babbler.ear.resample import TARGET_RATE, get_resampler
 from babbler.perceived_vowel import hear
 from babbler.teachers.listener import ListenerPercept
 from babbler.teachers.port import Utterance
 from babbler.teachers.rules import ComparativeRule
 
 #: The rate the listener hears at (Hz): the robot's own, for which the formant tracker's LPC order is set.
-LISTEN_RATE = 11025
+LISTEN_RATE = TARGET_RATE
 #: Bark: within this of the target the vowel is "within 1 Bark" (the page's "close" band).
 
 #: A vowel is held when at least this share of the last minute's utterances is within 1 Bark / heard as itself.
@@ -111,10 +110,10 @@ class Sound:
 
 
 def _to_listen_rate(samples: np.ndarray, rate: int) -> np.ndarray:
+    """The page's samples at the listener's rate, by the ear's own resampler."""
     if rate == LISTEN_RATE or samples.size == 0:
         return samples
-    ratio = Fraction(LISTEN_RATE, int(rate)).limit_denominator(2000)
-    return resample_poly(samples, ratio.numerator, ratio.denominator).astype(np.float32)
+    return get_resampler(int(rate)).resample(np.asarray(samples, dtype=np.float64)).astype(np.float32)
 
 
 class PageEar:

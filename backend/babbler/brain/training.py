@@ -102,8 +102,14 @@ class _Heard:
 
 
 def _recent(answers: list[tuple[int, _Heard]], last_tick: int) -> list[_Heard]:
-    """The answers of the last :data:`HOLD_TICKS` ticks up to ``last_tick``."""
-    return [heard for tick, heard in answers if tick > last_tick - HOLD_TICKS]
+    """The answers of the last :data:`HOLD_TICKS` ticks up to ``last_tick`` (``answers`` in tick order)."""
+    # From the end: the stop test runs on every answered tick, and a scan of all answers made it quadratic.
+    recent = []
+    for tick, heard in reversed(answers):
+        if tick <= last_tick - HOLD_TICKS:
+            break
+        recent.append(heard)
+    return recent[::-1]
 
 
 def _held(answers: list[tuple[int, _Heard]], last_tick: int) -> bool:

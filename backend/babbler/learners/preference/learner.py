@@ -126,9 +126,9 @@ class PreferenceLearner(Learner):
     def search_radius(self) -> float:
         """The least move (box units) from the previous utterance when the learner is stuck on one
         unrewarded sound (see :data:`SEARCH_AFTER`); 0 otherwise."""
-        same = max(_SAME_SOUND, 2.0 * self.posterior.tie_width())
         if self.drought < SEARCH_AFTER or len(self.recent) < SEARCH_AFTER:
             return 0.0
+        same = max(_SAME_SOUND, 2.0 * self.posterior.tie_width())
         if np.max(np.linalg.norm(self.recent - self.recent.mean(axis=0), axis=1)) >= same:
             return 0.0
         return float(min(_SEARCH_MAX, 2.0 * same * 2.0 ** ((self.drought - SEARCH_AFTER) / SEARCH_AFTER)))
