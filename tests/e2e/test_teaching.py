@@ -318,6 +318,19 @@ def test_synthetic_teacher_demo(page: Page, watch, shot, api) -> None:
     assert best < start_distance / 2, f"the robot's /a/ came closer ({start_distance:.3f} → {best:.3f})"
 
 
+def test_create_works_before_or_without_the_servers_lists(page: Page, shot) -> None:
+    """A robot can be created while GET /api/catalog has not answered (here: it never does): the
+    page says the lists are missing and Create falls back to the server's defaults instead of
+    sending empty choices."""
+    page.route("**/api/catalog", lambda route: route.abort())
+    page.goto("/?probe")
+    expect(page.get_by_test_id("robot-message")).to_contain_text("The server's lists are missing")
+    page.get_by_test_id("robot-name").fill("Early")
+    page.get_by_test_id("create-robot").click()
+    expect(page.get_by_test_id("robot-message")).to_have_text(re.compile(rf"^Created Early \(robot \d+, {ROBOT_LEARNER}, child\)"))
+    shot("create-without-catalog")
+
+
 def test_keyboard_alone_and_the_latency_from_a_reward_to_the_next_utterance(page: Page, watch, shot) -> None:
     """Keyboard only: Tab to the form, create a robot, Enter on Start (the focus goes there). Then,
     in turn-taking, how long from a click on Good to the next utterance starting (reported, not

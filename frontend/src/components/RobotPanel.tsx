@@ -52,7 +52,13 @@ export function RobotPanel({ robots, selectedId, onSelect, onRefresh, loadError,
     const trimmed = name.trim();
     setBusy(true);
     try {
-      const robot = await createRobot({ ...(trimmed === '' ? {} : { name: trimmed }), learner, voice });
+      // Before the catalog arrives the choices are empty: the server's own defaults apply (a fast
+      // keyboard user can press Create before GET /api/catalog answers).
+      const robot = await createRobot({
+        ...(trimmed === '' ? {} : { name: trimmed }),
+        ...(learner === '' ? {} : { learner }),
+        ...(voice === '' ? {} : { voice }),
+      });
       await onRefresh();
       onAdopt?.(robot);
       onSelect(robot.id);
