@@ -94,7 +94,10 @@ class ComparisonPosterior:
         self.earlier = np.zeros(0, dtype=np.intp)    # (k,) row of p
         self.later = np.zeros(0, dtype=np.intp)      # (k,) row of x
         self.labels = np.zeros(0, dtype=np.int64)    # (k,) channel columns
-        self.bins = np.zeros((n, 0), dtype=np.intp)  # (n, k): each comparison's bin for each particle
+        self.bins = np.zeros((n, 0), dtype=np.int8)  # (n, k): each comparison's bin for each particle
+        # (n, bin, label): how many kept comparisons of each particle fall in each (bin, label) cell,
+        # so that log L is 9 products per particle, not k look-ups, whenever the channel is refitted.
+        self.counts = np.zeros((n, BINS, BINS))
         self.step_scale = 2.38 / np.sqrt(self.dim + 1)
         self.learn_metric = True
         self.tempering = True
@@ -138,13 +141,17 @@ class ComparisonPosterior:
     # ------------------------------------------------------------- learning
     def add(self, previous: np.ndarray, current: np.ndarray, label: int) -> None:
         """Add the comparison of ``current`` (dim,) heard after ``previous`` (dim,), labelled ``label``."""
-        keep = self.max_comparisons
         self._append_comparison(previous, current)
-        self.labels = np.append(self.labels, int(label))[-keep:]
         column = _bins(self._distances(self.points, previous[None]) - self._distances(self.points, current[None]),
                        self.log_tau)
         self._score_learning_rates(column[:, 0], int(label))
-        self.bins = np.hstack([self.bins, column])[:, -keep:]
+        rows = np.arange(len(self.points))
+        if len(self.labels) == self.max_comparisons:  # the oldest comparison is forgotten
+            self.counts[rows, self.bins[:, 0], self.labels[0]] -= 1.0
+            self.bins, self.labels = self.bins[:, 1:], self.labels[1:]
+        self.counts[rows, column[:, 0], int(label)] += 1.0
+        self.labels = np.append(self.labels, int(label))
+        self.bins = np.hstack([self.bins, column])
         self.added += 1
         if (self.learn_metric and self.added % _METRIC_EVERY == 0 and len(self.labels) >= _METRIC_START * self.dim
                 and self.channel.error_rate() < _METRIC_MAX_ERROR):
@@ -171,11 +178,13 @@ class ComparisonPosterior:
         self.channel.fit(self.labels, shares)
         self._reweight()
 
-    def _loglik(self, bins: np.ndarray) -> np.ndarray:
-        """(n,) log L of particles whose bins (n, k) are given, under the current channel."""
-        k = len(self.labels)
-        table = np.log(self.channel.table)[:, self.labels].ravel()   # bin-major (3 * k,)
-        return table[bins * k + np.arange(k)].sum(axis=1)
+    def _loglik(self, counts: np.ndarray) -> np.ndarray:
+        """(n,) log L of particles whose (bin, label) counts (n, 3, 3) are given, under the current channel."""
+        return counts.reshape(len(counts), -1) @ np.log(self.channel.table).ravel()
+
+    def _counts(self, bins: np.ndarray) -> np.ndarray:
+        """(n, 3, 3) (bin, label) counts of particles whose bins (n, k) of the kept comparisons are given."""
+        return _label_counts(bins, self.labels)
 
     def _weights(self, loglik: np.ndarray, eta: float | None = None) -> np.ndarray:
         logw = (self.eta if eta is None else eta) * loglik - self.base
@@ -183,16 +192,26 @@ class ComparisonPosterior:
         return weights / weights.sum()
 
     def _reweight(self) -> None:
-        self.loglik = self._loglik(self.bins)
+        self.loglik = self._loglik(self.counts)
         self.weights = self._weights(self.loglik)
 
     def _distances(self, points: np.ndarray, others: np.ndarray) -> np.ndarray:
         """(n, m) distances in the learned metric between points (n, dim) and others (m, dim)."""
+        if self.euclidean:
+            return _distances(points, others)
         return _distances(points @ self.whiten.T, others @ self.whiten.T)
 
+    @property
+    def euclidean(self) -> bool:
+        """Whether the learned metric is still the box's own (no metric fitted or kept)."""
+        return np.array_equal(self.whiten, np.eye(self.dim))
+
     def _bins_of(self, points: np.ndarray, log_tau: np.ndarray) -> np.ndarray:
-        distances = self._distances(points, self.utterances)
-        return _bins(distances[:, self.earlier] - distances[:, self.later], log_tau)
+        """(n, k) bins of every kept comparison for points (n, dim) with log tie widths (n,)."""
+        # Utterance-major (u, n), so the two look-ups gather whole rows, not scattered columns.
+        distances = self._distances(self.utterances, points)
+        deltas = distances[self.earlier] - distances[self.later]
+        return np.ascontiguousarray(_bins(deltas.T, log_tau))
 
     @property
     def previous(self) -> np.ndarray:
@@ -226,13 +245,14 @@ class ComparisonPosterior:
                             _METRIC_STRENGTH * np.count_nonzero(signs) + 1.0)
         # Keep it only if the data find it more likely (an importance estimate of the evidence
         # ratio over the whole posterior, not just at the mean the metric was fitted at).
-        old_whiten, old_bins = self.whiten, self.bins
+        old = self.whiten, self.bins, self.counts
         self.whiten = whitening(metric)
         self.bins = self._bins_of(self.points, self.log_tau)
-        gain = self._loglik(self.bins) - self._loglik(old_bins)
-        weights = self._weights(self._loglik(old_bins))
+        self.counts = self._counts(self.bins)
+        gain = self._loglik(self.counts) - self._loglik(old[2])
+        weights = self._weights(self._loglik(old[2]))
         if np.log(weights @ np.exp(gain - gain.max())) + gain.max() <= _METRIC_EVIDENCE:
-            self.whiten, self.bins = old_whiten, old_bins
+            self.whiten, self.bins, self.counts = old
 
     def widen(self, radius: float) -> None:
         """If the target's spread is below ``radius`` (box units), resample-move with proposals at least that
@@ -249,7 +269,7 @@ class ComparisonPosterior:
         # answers say it is wrong; without it the proposals (and then the utterances) froze.
         chol = np.linalg.cholesky(_covariance(joint, self.weights)
                                   + max(_COVARIANCE_FLOOR, floor) * np.eye(self.dim + 1))
-        joint, bins, loglik = joint[picks], self.bins[picks], self.loglik[picks]
+        joint, bins, counts, loglik = joint[picks], self.bins[picks], self.counts[picks], self.loglik[picks]
         for _ in range(_MCMC_SWEEPS):
             # A few proposals are long jumps, so an over-confident cloud can still find mass it left behind.
             scale = np.where(self.rng.random(n) < _LONG_JUMPS, _LONG_JUMP_SCALE, 1.0) * self.step_scale
@@ -257,18 +277,20 @@ class ComparisonPosterior:
             inside = (np.all((proposal[:, :-1] >= 0.0) & (proposal[:, :-1] <= 1.0), axis=1)
                       & (proposal[:, -1] >= _LOG_TAU[0]) & (proposal[:, -1] <= _LOG_TAU[1]))
             new_bins = self._bins_of(proposal[:, :-1], proposal[:, -1])
-            new_loglik = self._loglik(new_bins)
+            new_counts = self._counts(new_bins)
+            new_loglik = self._loglik(new_counts)
             log_ratio = self.eta * (new_loglik - loglik)
             if self.prior is not None:
                 clipped = np.clip(proposal[:, :-1], 0.0, 1.0)  # outside the box is refused by `inside` anyway
                 log_ratio = log_ratio + self.prior.log_density(clipped) - self.prior.log_density(joint[:, :-1])
             accept = inside & (np.log(self.rng.random(n)) < log_ratio)
             joint[accept], bins[accept], loglik[accept] = proposal[accept], new_bins[accept], new_loglik[accept]
+            counts[accept] = new_counts[accept]
             # Robbins-Monro nudge of the step towards the acceptance rate that mixes best.
             self.step_scale = float(np.clip(self.step_scale * np.exp(0.5 * (accept.mean() - _TARGET_ACCEPT)),
                                             *_STEP_RANGE))
         self.points, self.log_tau = joint[:, :-1].copy(), joint[:, -1].copy()
-        self.bins, self.loglik, self.base = bins, loglik, self.eta * loglik
+        self.bins, self.counts, self.loglik, self.base = bins, counts, loglik, self.eta * loglik
         self.weights = np.full(n, 1.0 / n)
 
     # ---------------------------------------------------------- persistence
@@ -303,6 +325,7 @@ class ComparisonPosterior:
         self.scores = np.asarray(state["scores"], dtype=np.float64)
         # C order, as add() leaves it: sums over another layout round differently, and a restore must continue exactly.
         self.bins = np.ascontiguousarray(self._bins_of(self.points, self.log_tau))
+        self.counts = self._counts(self.bins)
         self._reweight()
         if "weights" in state:  # recomputing them may differ in the last bit; a restore continues exactly
             self.loglik = np.asarray(state["loglik"], dtype=np.float64)
@@ -311,15 +334,26 @@ class ComparisonPosterior:
 
 def _distances(points: np.ndarray, others: np.ndarray) -> np.ndarray:
     """(n, m) Euclidean distances between ``points`` (n, dim) and ``others`` (m, dim)."""
-    squared = (np.einsum("ij,ij->i", points, points)[:, None] - 2.0 * points @ others.T
-               + np.einsum("ij,ij->i", others, others)[None, :])
-    return np.sqrt(np.maximum(squared, 0.0))
+    # In place: at (800, 400) every temporary costs as much as the product itself.
+    distances = points @ others.T
+    distances *= -2.0
+    distances += np.einsum("ij,ij->i", points, points)[:, None]
+    distances += np.einsum("ij,ij->i", others, others)[None, :]
+    np.maximum(distances, 0.0, out=distances)
+    return np.sqrt(distances, out=distances)
 
 
 def _bins(deltas: np.ndarray, log_tau: np.ndarray) -> np.ndarray:
-    """(n, k) bin index: 0 closer, 1 about the same, 2 farther, for deltas (n, k) and log tie widths (n,)."""
+    """(n, k) int8 bin index: 0 closer, 1 about the same, 2 farther, for deltas (n, k) and log tie widths (n,)."""
     tau = np.exp(log_tau)[:, None]
-    return (deltas < tau).astype(np.intp) + (deltas < -tau)
+    return (deltas < tau).astype(np.int8) + (deltas < -tau)
+
+
+def _label_counts(bins: np.ndarray, labels: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) counts of each (bin, label) pair over the k comparisons, for bins (n, k) and labels (k,)."""
+    # float32 sums of 0/1 are exact far beyond any kept window (2**24), at half the memory traffic.
+    one_hot = np.eye(BINS, dtype=np.float32)[labels]                          # (k, 3)
+    return np.stack([(bins == b).astype(np.float32) @ one_hot for b in range(BINS)], axis=1).astype(np.float64)
 
 
 def _covariance(points: np.ndarray, weights: np.ndarray) -> np.ndarray:
