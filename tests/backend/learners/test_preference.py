@@ -67,6 +67,24 @@ def test_channel_learns_that_none_means_not_farther_when_the_teacher_says_so():
     assert info[0] > 0.5 and info[1] == pytest.approx(0.0, abs=1e-12)
 
 
+def test_a_reversed_good_says_nothing_of_the_side_while_bad_keeps_its_meaning():
+    """A halving-bar teacher with slips: Good is rare, and a few slips make it likelier after "farther"
+    than after "closer". Only that column is pooled; Bad still tells farther from closer."""
+    channel = LabelChannel()
+    closer = [0] * 4 + [1] * 50 + [2] * 6       # mostly None, a few Goods, slips to Bad
+    farther = [0] * 8 + [1] * 6 + [2] * 46      # mostly Bad, slips to Good more often than Goods came
+    labels = np.array(closer + farther)
+    bins = np.zeros((len(labels), 3))
+    bins[:len(closer), 0] = 1.0
+    bins[len(closer):, 2] = 1.0
+    channel.fit(labels, bins)
+    table = channel.table
+    assert table[0, 0] == pytest.approx(table[2, 0])
+    assert table[2, 2] > 3 * table[0, 2]
+    assert table[0, 1] > 2 * table[2, 1]
+    assert np.allclose(table.sum(axis=1), 1.0) and np.all(table > 0)
+
+
 def test_channel_refuses_a_bad_prior():
     with pytest.raises(ValueError):
         LabelChannel(np.ones((2, 3)))

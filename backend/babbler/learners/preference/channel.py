@@ -53,15 +53,7 @@ class LabelChannel:
         counts = self.prior.copy()
         for column in range(3):
             counts[:, column] += bins[labels == column].sum(axis=0)
-        table = counts / counts.sum(axis=1, keepdims=True)
-        if table[0, 0] < table[2, 0] or table[0, 2] > table[2, 2]:
-            # EM can settle with Good meaning "farther" (label switching) after a few early slips.
-            # The one thing assumed of a teacher forbids it: pool the two rows, so that until the
-            # answers say otherwise Good and Bad tell nothing about the side, rather than the opposite.
-            pooled = counts[0] + counts[2]
-            counts[0] = counts[2] = pooled / 2.0
-            table = counts / counts.sum(axis=1, keepdims=True)
-        self.table = table
+        self.table = _ordered(counts)
 
     def information(self, bins: np.ndarray) -> np.ndarray:
         """Mutual information (bits) between a label and the bin, for bin probabilities ``bins`` (..., 3)."""
@@ -74,3 +66,28 @@ class LabelChannel:
     def error_rate(self) -> float:
         """The table's rate of contradictions: the mean of P(bad | closer) and P(good | farther)."""
         return float(0.5 * (self.table[0, 2] + self.table[2, 0]))
+
+
+def _ordered(counts: np.ndarray) -> np.ndarray:
+    """The (3, 3) table of row-normalised ``counts``, with Good no likelier after "farther" than after
+    "closer" and Bad no likelier after "closer" than after "farther".
+
+    EM can settle with a label meaning the opposite side (label switching) after a few slips, and
+    under a teacher who seldom says Good (a halving bar) the Good column of the two rows is nearly
+    equal, so a few slips reverse it. The one thing assumed of a teacher forbids a reversal: a
+    column that breaks it gets one value in both rows (their count-weighted mean: the constrained
+    fit of that column, as in isotonic regression), the rows' other entries rescaled to sum to 1.
+    So a reversed Good says nothing about the side while Bad keeps what it says, and the reverse.
+    """
+    totals = counts.sum(axis=1)
+    table = counts / totals[:, None]
+    for column, reversed_ in ((0, table[0, 0] < table[2, 0]), (2, table[0, 2] > table[2, 2])):
+        if not reversed_:
+            continue
+        shared = (counts[0, column] + counts[2, column]) / (totals[0] + totals[2])
+        for row in (0, 2):
+            rest = 1.0 - table[row, column]
+            others = [c for c in range(3) if c != column]
+            table[row, others] *= (1.0 - shared) / rest
+            table[row, column] = shared
+    return table
