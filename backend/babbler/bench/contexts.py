@@ -8,7 +8,8 @@ voice mode would (:func:`~babbler.teachers.mic_stream.stream_takes`: room noise,
 gate, ticks once a second from a random phase). A take's context is that of the last tick
 before the next take. Three experiments, each for the robot as it is (ear view
 ``voiced-envelope``) and, with ``--compare``, for the robots before it (``voiced-mean``,
-δ = 5.5; ``frames``, δ = 3.5):
+δ = 5.5; ``frames``, δ = 3.5) and for the envelope after a speaker warp from F3
+(``voiced-envelope-f3``, δ = 7.0, which no robot uses):
 
 - **speaker**: one brain per source. *same*: the share of a vowel's repeats in the context
   of its first take; *apart*: the share of pairs of takes of different vowels in different
@@ -37,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from babbler.brain.brain import Brain, BrainConfig
-from babbler.ear.request import CURRENT_VIEW, LEGACY_VIEW, MEAN_VIEW
+from babbler.ear.request import CURRENT_VIEW, LEGACY_VIEW, MEAN_VIEW, WARP_VIEW
 from babbler.mouth import CORE_VOWELS
 from babbler.paths import REPO_ROOT
 from babbler.teachers import espeak
@@ -48,8 +49,9 @@ from babbler.teachers.takes import SOURCES, Take, draw_take, render_take, same_s
 DEFAULT_JSON = REPO_ROOT / "results" / "contexts.json"
 SAME_TARGET, APART_TARGET, HELD_TARGET = 0.90, 0.95, 1
 LEGACY_DELTA = 3.5  # the novelty threshold of the robot that heard raw frames
-# The novelty threshold each view's robot was born with.
-VIEW_DELTAS = {CURRENT_VIEW: BrainConfig().delta, MEAN_VIEW: 5.5, LEGACY_VIEW: LEGACY_DELTA}
+# The novelty threshold each view's robot was born with; the warp view's is 0.9 × the closest pair of one
+# speaker's different vowels in its units on exploratory takes (seed 100: 7.81), as the current view's was.
+VIEW_DELTAS = {CURRENT_VIEW: BrainConfig().delta, MEAN_VIEW: 5.5, LEGACY_VIEW: LEGACY_DELTA, WARP_VIEW: 7.0}
 FACTORS = {"onset": [{"onset_shift": s} for s in (-0.15, -0.05, 0.05, 0.15)],
            "pitch": [{"pitch": p} for p in (0.9, 1.1)],
            "loudness": [{"gain_db": g} for g in (-6.0, 6.0)]}
@@ -225,7 +227,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--held", type=float, default=2.0, help="seconds a held vowel lasts (default 2)")
     parser.add_argument("--seed", type=int, default=0, help="seed of every draw (default 0)")
     parser.add_argument("--compare", action="store_true",
-                        help="also run the robots of the voiced-mean and raw-frames ears")
+                        help="also run the robots of the voiced-mean and raw-frames ears and the F3-warped envelope")
     parser.add_argument("--json", type=argparse.FileType("w"), default=None, metavar="PATH",
                         help="write the results here (default results/contexts.json)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -240,7 +242,8 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("espeak-ng is not installed (make install), or pass --sources man,woman")
     if args.takes < 2 or not 0.5 <= args.held <= 10.0 or args.seed < 0:
         raise UsageError("--takes must be >= 2, --held in [0.5, 10] s and --seed >= 0")
-    views = [CURRENT_VIEW, MEAN_VIEW, LEGACY_VIEW] if args.compare else [CURRENT_VIEW]
+    # The warp view last: each run's seed is its place in the job list, so the others' runs stay as they were.
+    views = [CURRENT_VIEW, MEAN_VIEW, LEGACY_VIEW, WARP_VIEW] if args.compare else [CURRENT_VIEW]
     began = time.perf_counter()
     results = run_bench(sources, args.vowels, args.takes, args.held, args.seed, views, not args.no_progress)
     seconds = time.perf_counter() - began

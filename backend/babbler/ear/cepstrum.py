@@ -37,11 +37,14 @@ __all__ = [
     "N_FRAMES",
     "N_MEL_FILTERS",
     "SAMPLE_RATE",
+    "band_centres_hz",
     "band_cepstra",
     "band_log_energies",
     "cepstra",
     "encode",
     "frame_cepstra",
+    "hz_to_mel",
+    "mel_to_hz",
     "validate_audio",
 ]
 
@@ -59,12 +62,24 @@ MAX_CHANNELS = 8
 SECOND_SPAN = (N_FRAMES - 1) * FRAME_HOP + FRAME_LENGTH
 
 
-def _hz_to_mel(hz: np.ndarray) -> np.ndarray:
+def hz_to_mel(hz: np.ndarray) -> np.ndarray:
+    """HTK's mel scale of frequencies ``hz`` (any shape, Hz): 2595·log10(1 + f/700)."""
     return 2595.0 * np.log10(1.0 + hz / 700.0)
 
 
-def _mel_to_hz(mel: np.ndarray) -> np.ndarray:
+def mel_to_hz(mel: np.ndarray) -> np.ndarray:
+    """The inverse of :func:`hz_to_mel`: Hz of mel values (any shape)."""
     return 700.0 * (10.0 ** (mel / 2595.0) - 1.0)
+
+
+def _band_edges() -> np.ndarray:
+    """(26,) Hz: the mel filters' edges, evenly spaced on the mel axis from 0 Hz to Nyquist."""
+    return mel_to_hz(np.linspace(0.0, hz_to_mel(np.array(SAMPLE_RATE / 2.0)), N_MEL_FILTERS + 2))
+
+
+def band_centres_hz() -> np.ndarray:
+    """(24,) Hz: the centre frequency of each mel filter (the peak of its triangle), lowest first."""
+    return _band_edges()[1:-1]
 
 
 @functools.cache
@@ -72,7 +87,7 @@ def _analysis_matrices() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(window (256,), mel filterbank (129, 24), DCT-II (24, 13)) — built once, read-only."""
     window = np.hamming(FRAME_LENGTH)
     bin_hz = np.fft.rfftfreq(FRAME_LENGTH, d=1.0 / SAMPLE_RATE)
-    edges = _mel_to_hz(np.linspace(0.0, _hz_to_mel(np.array(SAMPLE_RATE / 2.0)), N_MEL_FILTERS + 2))
+    edges = _band_edges()
     lower, centre, upper = edges[:-2, None], edges[1:-1, None], edges[2:, None]
     rising = (bin_hz - lower) / (centre - lower)
     falling = (upper - bin_hz) / (upper - centre)

@@ -21,6 +21,13 @@ what was *asked*, so it reads the ear through a view that keeps the 715-D shape:
     where the vowel's F1 and F2 region lie, without the upper-formant levels, valley depths
     and source tilt by which one speaker's vowel differs from another's. All 55 frames hold
     c1..c12 of that envelope, c0 = 0. Silence is passed on unchanged.
+``"voiced-envelope-f3"`` (:func:`voiced_envelope_f3`, compared, not used)
+    ``"voiced-envelope"`` after an intrinsic speaker normalisation: the voiced run's mean log
+    mel spectrum is warped along frequency by α = F3_ref / F3 (:func:`speaker_warp`), F3 read
+    off a 10-pole model of the same spectrum (:func:`third_formant`), as vocal-tract-length
+    normalisation does, before the 4-pole envelope. Measured against ``"voiced-envelope"`` by
+    ``babbler bench contexts --compare``: it does not bring another speaker's vowel closer
+    (docs/decisions/one-vowel-one-context.md), so no brain is born with it.
 ``"frames"``
     the ear's vector as it is (the robot before the views; brains saved then keep it).
 
@@ -50,8 +57,12 @@ from babbler.ear.cepstrum import (
     N_CEPSTRA,
     N_FRAMES,
     N_MEL_FILTERS,
+    SAMPLE_RATE,
+    band_centres_hz,
     band_cepstra,
     band_log_energies,
+    hz_to_mel,
+    mel_to_hz,
 )
 
 __all__ = [
@@ -60,18 +71,28 @@ __all__ = [
     "CURRENT_VIEW",
     "EAR_VIEWS",
     "EarView",
+    "F3_MODEL_ORDER",
+    "F3_RANGE_HZ",
+    "F3_REFERENCE_HZ",
     "LEGACY_VIEW",
     "SPECTRAL_RANGE_DB",
     "LOUDNESS_EXPONENT",
     "MEAN_VIEW",
     "TRIM_SHARE",
     "VOICED_RANGE_DB",
+    "WARP_BOUNDS",
+    "WARP_VIEW",
     "all_pole_envelope",
+    "all_pole_resonances",
     "ear_view",
     "frame_levels",
+    "speaker_warp",
+    "third_formant",
     "voiced_envelope",
+    "voiced_envelope_f3",
     "voiced_mean",
     "voiced_run",
+    "warp_spectrum",
 ]
 
 VOICED_RANGE_DB = 15.0
@@ -80,6 +101,13 @@ TRIM_SHARE = 0.15
 SPECTRAL_RANGE_DB = 30.0
 ALL_POLE_ORDER = 4
 LOUDNESS_EXPONENT = 1.0 / 3.0
+# The speaker warp of "voiced-envelope-f3". F3 of these five vowels lies at 2.4-2.6 kHz for men
+# and ~2.8-3.1 kHz for women (Peterson & Barney 1952); the reference and bounds were chosen on
+# exploratory takes (seed 100), not on the bench's seeds.
+F3_REFERENCE_HZ = 2750.0
+F3_RANGE_HZ = (1900.0, 3800.0)
+F3_MODEL_ORDER = 10
+WARP_BOUNDS = (0.8, 1.25)
 # The level of a frame at the ear's energy floor in every filter (digital silence) holds no sound.
 _SILENT_DB = 10.0 * math.log10(N_MEL_FILTERS * LOG_FLOOR)
 _SOUND_MARGIN_DB = 1.0
@@ -169,6 +197,17 @@ def _levinson(autocorrelation: np.ndarray, order: int) -> tuple[np.ndarray, floa
     return predictor, error
 
 
+def _all_pole_model(log_energies: np.ndarray, order: int) -> tuple[np.ndarray, float]:
+    """Predictor [1, a1, ..., a_order] and residual energy of the PLP-style model of (24,) natural-log mel
+    energies (see :func:`all_pole_envelope`): angle π of the model is the Nyquist frequency, and angle
+    π·k/25 the k-th band's centre, on the mel axis."""
+    logs = np.asarray(log_energies, dtype=np.float64)
+    compressed = np.exp(LOUDNESS_EXPONENT * (logs - logs.max()))
+    samples = np.concatenate([compressed[:1], compressed, compressed[-1:]])
+    autocorrelation = np.fft.ifft(np.concatenate([samples, samples[-2:0:-1]])).real[: order + 1]
+    return _levinson(autocorrelation, order)
+
+
 def all_pole_envelope(log_energies: np.ndarray, order: int = ALL_POLE_ORDER) -> np.ndarray:
     """A low-order all-pole model of a mel spectrum, in the manner of PLP (Hermansky 1990).
 
@@ -194,11 +233,7 @@ def all_pole_envelope(log_energies: np.ndarray, order: int = ALL_POLE_ORDER) -> 
         The model's natural-log energies at the 24 band centres, up to a constant (its level is
         not kept: the view drops c0).
     """
-    logs = np.asarray(log_energies, dtype=np.float64)
-    compressed = np.exp(LOUDNESS_EXPONENT * (logs - logs.max()))
-    samples = np.concatenate([compressed[:1], compressed, compressed[-1:]])
-    autocorrelation = np.fft.ifft(np.concatenate([samples, samples[-2:0:-1]])).real[: order + 1]
-    predictor, error = _levinson(autocorrelation, order)
+    predictor, error = _all_pole_model(log_energies, order)
     angles = np.pi * np.arange(1, N_MEL_FILTERS + 1) / (N_MEL_FILTERS + 1)
     response = np.exp(-1j * np.outer(angles, np.arange(order + 1))) @ predictor
     return (math.log(max(error, 1e-300)) - np.log(np.abs(response) ** 2)) / LOUDNESS_EXPONENT
@@ -209,6 +244,81 @@ def voiced_envelope(ear: np.ndarray) -> np.ndarray:
     55 equal frames ``[0, c1, ..., c12]`` of :func:`all_pole_envelope` of the voiced run's mean log
     mel spectrum, or a copy of ``ear`` for silence."""
     return _summarised(ear, lambda logs: band_cepstra(all_pole_envelope(logs.mean(axis=0))[None, :])[0])
+
+
+def all_pole_resonances(log_energies: np.ndarray, order: int = F3_MODEL_ORDER) -> np.ndarray:
+    """The resonance frequencies of a PLP-style all-pole model of a mel spectrum.
+
+    The model is :func:`all_pole_envelope`'s at a higher order; each complex pole pair is one
+    resonance, at the pole's angle on the mel axis (π = Nyquist), converted to Hz (Markel & Gray
+    1976, ch. 7, read formants from the predictor's roots in the same way, on a linear axis).
+
+    Parameters
+    ----------
+    log_energies : np.ndarray [shape=(24,)]
+        Natural-log mel energies.
+    order : int
+        Poles of the model.
+
+    Returns
+    -------
+    np.ndarray [shape=(k,), float64]
+        Hz, ascending, one per pole with a positive angle (k ≤ order / 2).
+    """
+    predictor, _ = _all_pole_model(log_energies, order)
+    roots = np.roots(predictor)
+    angles = np.angle(roots[roots.imag > 0.0])
+    nyquist_mel = float(hz_to_mel(np.array(SAMPLE_RATE / 2.0)))
+    return np.sort(mel_to_hz(angles / np.pi * nyquist_mel))
+
+
+def third_formant(log_energies: np.ndarray) -> float | None:
+    """F3 (Hz) of a (24,) natural-log mel spectrum: the lowest resonance of :func:`all_pole_resonances` within
+    :data:`F3_RANGE_HZ`, or None when there is none.
+
+    The range excludes F2 of back and central vowels and F4 of adult speakers (Peterson & Barney 1952):
+    the lowest resonance in it is F3, or F2 of a front vowel whose F2 and F3 the 13 cepstra merge.
+    """
+    resonances = all_pole_resonances(log_energies)
+    found = resonances[(resonances >= F3_RANGE_HZ[0]) & (resonances <= F3_RANGE_HZ[1])]
+    return float(found[0]) if found.size else None
+
+
+def speaker_warp(log_energies: np.ndarray) -> float:
+    """The frequency warp α = F3_ref / F3 of a (24,) natural-log mel spectrum, within :data:`WARP_BOUNDS`.
+
+    F3 barely depends on the vowel but scales with the speaker's vocal-tract length; Nordström &
+    Lindblom (1975, "A normalization procedure for vowel formant data", Proc. 8th ICPhS) scale a
+    speaker's formants by the ratio of a reference F3 to the speaker's. α > 1: a longer tract than
+    the reference, whose spectrum is moved up. 1.0 when :func:`third_formant` finds no F3.
+    """
+    f3 = third_formant(log_energies)
+    if f3 is None:
+        return 1.0
+    return float(np.clip(F3_REFERENCE_HZ / f3, *WARP_BOUNDS))
+
+
+def warp_spectrum(log_energies: np.ndarray, alpha: float) -> np.ndarray:
+    """A (24,) natural-log mel spectrum warped along frequency by ``alpha``: S_w(f) = S(f / α) at the band centres.
+
+    A linear scaling of the frequency axis, as in vocal-tract-length normalisation (Lee & Rose 1998,
+    IEEE Trans. Speech Audio Process. 6(1)); values between band centres are interpolated linearly
+    on the Hz axis, and beyond the outer centres the outer bands are held.
+    """
+    centres = band_centres_hz()
+    return np.interp(centres / float(alpha), centres, np.asarray(log_energies, dtype=np.float64))
+
+
+def _warped_envelope(logs: np.ndarray) -> np.ndarray:
+    mean = logs.mean(axis=0)
+    return band_cepstra(all_pole_envelope(warp_spectrum(mean, speaker_warp(mean)))[None, :])[0]
+
+
+def voiced_envelope_f3(ear: np.ndarray) -> np.ndarray:
+    """The ``"voiced-envelope-f3"`` view of a (715,) ear vector (see the module docstring): (715,) float64,
+    55 equal frames ``[0, c1, ..., c12]`` of the 4-pole envelope of the voiced run's mean log mel spectrum
+    warped by :func:`speaker_warp`, or a copy of ``ear`` for silence."""
+    return _summarised(ear, _warped_envelope)
 
 
 def _frames(ear: np.ndarray) -> np.ndarray:
@@ -235,10 +345,12 @@ class EarView:
 
 EAR_VIEWS: dict[str, EarView] = {view.name: view for view in (
     EarView("frames", _frames, _never), EarView("voiced-mean", voiced_mean, _no_sound),
-    EarView("voiced-envelope", voiced_envelope, _no_sound))}
+    EarView("voiced-envelope", voiced_envelope, _no_sound),
+    EarView("voiced-envelope-f3", voiced_envelope_f3, _no_sound))}
 LEGACY_VIEW = "frames"
 MEAN_VIEW = "voiced-mean"
 CURRENT_VIEW = "voiced-envelope"
+WARP_VIEW = "voiced-envelope-f3"  # compared by the bench; no brain is born with it
 
 
 def ear_view(name: str) -> EarView:

@@ -1,11 +1,19 @@
 """Brains saved before the request view (state version 1) still load, and keep hearing raw frames; brains born
-with the first request view (voiced-mean) keep it."""
+with another request view (voiced-mean, or the compared voiced-envelope-f3) keep it."""
 
 import numpy as np
 import pytest
 
 from babbler.brain.brain import BRAIN_STATE_VERSION, Brain, BrainConfig
-from babbler.ear.request import CURRENT_VIEW, LEGACY_VIEW, MEAN_VIEW, voiced_envelope, voiced_mean
+from babbler.ear.request import (
+    CURRENT_VIEW,
+    LEGACY_VIEW,
+    MEAN_VIEW,
+    WARP_VIEW,
+    voiced_envelope,
+    voiced_envelope_f3,
+    voiced_mean,
+)
 from babbler.mouth import render_vowel
 
 
@@ -40,15 +48,17 @@ def test_the_new_brain_files_the_view_and_logs_the_raw_ear() -> None:
                                (voiced_envelope(ear) - brain.normalizer.ear_center) * scale)
 
 
-def test_a_brain_born_with_the_mean_view_keeps_it_and_its_delta() -> None:
-    old = Brain.create(BrainConfig(seed=4, delta=5.5), ear_view=MEAN_VIEW)
+@pytest.mark.parametrize(("view", "read", "delta"), [(MEAN_VIEW, voiced_mean, 5.5),
+                                                     (WARP_VIEW, voiced_envelope_f3, 7.0)])
+def test_a_brain_born_with_another_view_keeps_it_and_its_delta(view, read, delta) -> None:
+    old = Brain.create(BrainConfig(seed=4, delta=delta), ear_view=view)
     ear = old.body.hear(render_vowel("e", "man", duration=0.5), 11025)
     old.tick(ear, now=0.0)
     restored = Brain.from_state_dict(old.state_dict())
-    assert restored.normalizer.ear_view == MEAN_VIEW != CURRENT_VIEW and restored.config.delta == 5.5
+    assert restored.normalizer.ear_view == view != CURRENT_VIEW and restored.config.delta == delta
     scale = restored.normalizer.scales[0]
     np.testing.assert_allclose(restored.normalizer.normalize(ear, restored.body.rest_action)[:715],
-                               (voiced_mean(ear) - restored.normalizer.ear_center) * scale)
+                               (read(ear) - restored.normalizer.ear_center) * scale)
     assert restored.lookup(ear) == old.lookup(ear)
 
 
