@@ -14,12 +14,16 @@ The target posture is the box target's d controls followed by the voice's rest p
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from babbler.body import Body
 from babbler.mouth import N_CONTROLS, hl_space, render
 
 LISTEN_SECONDS = 0.1
+# Renderings a voice remembers (about 4 kB each at 0.1 s): learners often return to a posture they said before.
+REMEMBERED_SOUNDS = 4096
 
 
 class BoxVoice:
@@ -32,6 +36,13 @@ class BoxVoice:
     seconds : float in (0, 60], default 0.1
         Length of each rendering (the vowels are static, so a tenth of a second shows the
         same formants as the robot's full second).
+
+    Notes
+    -----
+    A rendering is a pure function of the repaired posture and the seed, so :meth:`render`
+    remembers the last :data:`REMEMBERED_SOUNDS` and returns the same read-only array when a
+    posture comes back (a learner's revert, a repeated exploitation): the samples a fresh
+    rendering would give, not computed again.
     """
 
     def __init__(self, target: np.ndarray, voice: str = "man", seconds: float = LISTEN_SECONDS) -> None:
@@ -43,6 +54,8 @@ class BoxVoice:
         self.dim = target.size
         self.seconds = float(seconds)
         self.target_posture = np.concatenate([target, self.body.rest_action[self.dim:]])
+        # Per voice, not per class: a class-level cache would keep every episode's voice alive.
+        self._render_posture = functools.lru_cache(maxsize=REMEMBERED_SOUNDS)(self._render_posture_bytes)
 
     def posture(self, x: np.ndarray) -> np.ndarray:
         """(10,) the feasible HL posture (unit box) that the point ``x`` (d,) says."""
@@ -52,9 +65,14 @@ class BoxVoice:
         return hl_space.repair(np.concatenate([np.clip(x, 0.0, 1.0), self.target_posture[self.dim:]]))
 
     def render(self, x: np.ndarray, seed: int = 0) -> np.ndarray:
-        """(round(seconds · 11025),) float32: the sound of ``x`` (d,)."""
-        return render(hl_space.from_unit(self.posture(x)), self.body.voice, sample_rate=self.body.sample_rate,
-                      duration=self.seconds, seed=int(seed) % (2**32))
+        """(round(seconds · 11025),) float32, read-only: the sound of ``x`` (d,)."""
+        return self._render_posture(self.posture(x).tobytes(), int(seed) % (2**32))
+
+    def _render_posture_bytes(self, posture: bytes, seed: int) -> np.ndarray:
+        sound = render(hl_space.from_unit(np.frombuffer(posture, dtype=np.float64)), self.body.voice,
+                       sample_rate=self.body.sample_rate, duration=self.seconds, seed=seed)
+        sound.setflags(write=False)
+        return sound
 
     def render_target(self, seed: int = 0) -> np.ndarray:
         """The sound of the target posture."""

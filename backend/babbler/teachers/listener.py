@@ -17,6 +17,8 @@ formant triples in the synthesizer's ranges can be (about 29 Bark apart at most)
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from collections.abc import Sequence
 from typing import Any
 
@@ -27,6 +29,8 @@ from babbler.teachers.metrics import bark_distance
 from babbler.teachers.port import Utterance
 
 SILENT_DISTANCE = 40.0
+# Sounds whose distance a listener remembers, by a 128-bit digest of the samples (a few dozen bytes each).
+REMEMBERED_SOUNDS = 4096
 
 
 def _check_weights(weights: Sequence[float]) -> np.ndarray:
@@ -45,6 +49,13 @@ class ListenerPercept:
         F1-F3 of the wanted sound, Hz, rising, each in (0, 20000).
     weights : 3 floats >= 0, default (1, 1, 1)
         Weights of F1, F2, F3 in the squared distance (e.g. (1, 1, 0) for an F1/F2 listener).
+
+    Notes
+    -----
+    The tracker is a pure function of the samples, so the distances of the last
+    :data:`REMEMBERED_SOUNDS` sounds are remembered by a BLAKE2b digest of their bytes: a box
+    episode renders the same posture to the same samples whenever a learner says it again (and
+    every silent posture to zeros), and hearing it again gives what tracking it again would.
     """
 
     def __init__(self, target: np.ndarray, weights: Sequence[float] = (1.0, 1.0, 1.0)) -> None:
@@ -54,6 +65,7 @@ class ListenerPercept:
             raise ValueError(f"target must be 3 rising formant frequencies in (0, 20000) Hz, got {target.tolist()}")
         self.target = target
         self.weights = _check_weights(weights)
+        self._heard: OrderedDict[tuple[Any, ...], float] = OrderedDict()
 
     @classmethod
     def from_audio(cls, audio: np.ndarray, sample_rate: int, weights: Sequence[float] = (1.0, 1.0, 1.0)
@@ -70,10 +82,19 @@ class ListenerPercept:
 
     def distance_of(self, audio: np.ndarray | None, sample_rate: int) -> float:
         """Bark distance of the sound ``audio`` (at ``sample_rate`` Hz) to the target; see :meth:`distance`."""
-        heard = heard_formants(audio, sample_rate)
-        if heard is None:
+        if audio is None:
             return SILENT_DISTANCE
-        return bark_distance(heard, self.target, self.weights)
+        audio = np.asarray(audio)
+        key = (hashlib.blake2b(audio.tobytes(), digest_size=16).digest(), audio.dtype.str, audio.shape, sample_rate)
+        if key in self._heard:
+            self._heard.move_to_end(key)
+            return self._heard[key]
+        heard = heard_formants(audio, sample_rate)
+        distance = self._heard[key] = SILENT_DISTANCE if heard is None else \
+            bark_distance(heard, self.target, self.weights)
+        if len(self._heard) > REMEMBERED_SOUNDS:
+            self._heard.popitem(last=False)
+        return distance
 
     def start_distance(self, utterance: Utterance) -> float:
         """``D0``: the same as :meth:`distance` (a listener has no state)."""

@@ -51,6 +51,32 @@ def test_listener_refuses_bad_targets_and_weights(target, weights):
         ListenerPercept(np.array(target), weights)
 
 
+def test_a_listener_hearing_a_sound_again_judges_it_as_a_fresh_listener_would():
+    target, _ = _vowel("iy", "man")
+    listener = ListenerPercept.from_audio(target, RATE)
+    sounds = [_vowel(key, "man")[0] for key in ("a", "uw", "a")] + [np.zeros(RATE, dtype=np.float32)] * 2
+    heard = [listener.distance_of(sound, RATE) for sound in sounds]
+    fresh = [ListenerPercept.from_audio(target, RATE).distance_of(sound.copy(), RATE) for sound in sounds]
+    assert heard == fresh
+    assert heard[0] == heard[2] != heard[1] and heard[3] == heard[4] == SILENT_DISTANCE
+    # Same bytes, another reading of them: not the same sound.
+    assert listener.distance_of(sounds[0].astype(np.float64), RATE) == fresh[0]
+    assert listener.distance_of(sounds[0][::2], RATE // 2) != fresh[0]
+
+
+def test_box_voice_renders_a_posture_said_again_to_the_samples_of_a_fresh_rendering():
+    target = np.array([0.3, 0.4, 0.5, 0.6, 0.7])
+    voice = BoxVoice(target)
+    points = [np.array([0.1, 0.2, 0.4, 0.6, 0.8]), np.array([0.2, 0.2, 0.4, 0.6, 0.8])]
+    first = [voice.render(x) for x in points]
+    again = voice.render(points[0].copy())
+    assert np.array_equal(again, BoxVoice(target).render(points[0]))
+    assert not np.array_equal(first[0], first[1])
+    assert np.array_equal(voice.render(points[0], seed=1), BoxVoice(target).render(points[0], seed=1))
+    with pytest.raises(ValueError):
+        again[0] = 0.0
+
+
 def test_box_voice_takes_the_first_d_controls_from_the_point_and_the_rest_from_the_target():
     target = np.array([0.3, 0.4, 0.5, 0.6, 0.7])
     voice = BoxVoice(target)
