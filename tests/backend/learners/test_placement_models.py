@@ -9,6 +9,7 @@ import pytest
 
 from babbler import learners
 from babbler.brain.babbling import learner_options
+from babbler.learners.bisection import posterior as posterior_module
 from babbler.learners.bisection.posterior import FactorisedPosterior, Hypotheses
 from babbler.learners.bisection.replay import BAD, GOOD, NONE, correction_loglik, true_labels
 from babbler.learners.bisection.vertices import (CornerBelief, best_corner_query, corner_belief, corners,
@@ -53,6 +54,20 @@ def test_the_central_model_gains_weight_when_cuts_close_in_on_the_middle():
     far = _central()
     far.observe_cut(0, 0.2, True, "bad")                     # t below 0.2
     assert far.hypothesis_weights()[3].sum() < before
+
+
+def test_the_remembered_contraction_order_gives_the_searched_einsum_to_the_bit():
+    posterior = _central(dim=3)
+    rng = np.random.default_rng(5)
+    for _ in range(40):   # enough cuts for the segment arrays to grow: new shapes, new searches
+        posterior.observe_cut(int(rng.integers(3)), float(rng.random()), bool(rng.random() < 0.5),
+                              str(rng.choice(["bad", "none"])))
+        h = posterior.hypotheses
+        operands = (posterior._component_scale(posterior.hypothesis_weights()), h.density,
+                    h.segment_factor(posterior.edges), np.exp(posterior.loglik))
+        searched = np.einsum("dme,m,mds,des->ds", *operands, optimize=True)
+        for _ in range(2):   # the first call searches (or finds the order of an earlier shape), the second finds it
+            assert np.array_equal(posterior_module._optimised_einsum("dme,m,mds,des->ds", *operands), searched)
 
 
 def test_sampling_follows_the_central_density():

@@ -38,6 +38,21 @@ _MAX_SEGMENTS = 256
 # The central placement model's defaults (the default learner's; the reasons are in its docstring).
 CENTRAL_WINDOW = 0.1
 CENTRAL_MASS = 0.85
+# Contraction orders of the optimised einsums, by subscripts and operand shapes (a few shapes per episode).
+_EINSUM_PATHS: dict[tuple[Any, ...], list[Any]] = {}
+
+
+def _optimised_einsum(subscripts: str, *operands: np.ndarray) -> np.ndarray:
+    """``np.einsum(subscripts, *operands, optimize=True)``, its greedy contraction order searched once per shape.
+
+    The search depends on the shapes alone and cost more than the contraction; handing einsum the order
+    it would have found runs the same contractions, so the result is the same to the bit.
+    """
+    key = (subscripts, *(operand.shape for operand in operands))
+    path = _EINSUM_PATHS.get(key)
+    if path is None:
+        path = _EINSUM_PATHS[key] = np.einsum_path(subscripts, *operands, optimize=True)[0]
+    return np.einsum(subscripts, *operands, optimize=path)
 
 
 @dataclass(frozen=True)
@@ -357,7 +372,7 @@ class FactorisedPosterior:
             density = np.einsum("dme,m->de", scale, h.density)
             mass = np.einsum("de,des->ds", density, lik) * widths
         else:
-            mass = np.einsum("dme,m,mds,des->ds", scale, h.density, factor, lik, optimize=True) * widths
+            mass = _optimised_einsum("dme,m,mds,des->ds", scale, h.density, factor, lik) * widths
         rows = np.arange(self.dim)
         atom0 = np.einsum("dme,m,de->d", scale, h.atom0, lik[:, :, 0])
         atom1 = np.einsum("dme,m,de->d", scale, h.atom1, lik[rows, :, self.count - 1])
