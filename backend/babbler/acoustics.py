@@ -20,6 +20,8 @@ oracle only (``tests/backend/teachers/test_listener.py``).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 FRAME_SECONDS = 0.025
@@ -47,6 +49,14 @@ def _frames(audio: np.ndarray, sample_rate: int) -> np.ndarray:
         return np.zeros((0, length))
     starts = np.arange(0, audio.size - length + 1, hop)
     return audio[starts[:, None] + np.arange(length)[None, :]]
+
+
+@functools.lru_cache(maxsize=8)
+def _window(length: int) -> np.ndarray:
+    """The Hamming window of ``length`` samples, read-only (the same one for every frame of every call)."""
+    window = np.hamming(length)
+    window.setflags(write=False)
+    return window
 
 
 def _levinson(autocorrelation: np.ndarray, order: int) -> np.ndarray:
@@ -96,7 +106,7 @@ def track_formants(audio: np.ndarray, sample_rate: int) -> np.ndarray:
         return result
     frames = frames[voiced]
     emphasised = np.concatenate([frames[:, :1], frames[:, 1:] - PRE_EMPHASIS * frames[:, :-1]], axis=1)
-    windowed = emphasised * np.hamming(frames.shape[1])[None, :]
+    windowed = emphasised * _window(frames.shape[1])[None, :]
     order = lpc_order(int(sample_rate))
     spectrum = np.fft.rfft(windowed, n=2 * frames.shape[1], axis=1)
     autocorrelation = np.fft.irfft(np.abs(spectrum) ** 2, axis=1)[:, :order + 1]

@@ -43,6 +43,7 @@ from __future__ import annotations
 import functools
 import math
 import numbers
+import operator
 
 import numpy as np
 from scipy import signal
@@ -221,10 +222,21 @@ def _voicing_source(kl: KLParams, n: int) -> tuple[np.ndarray, np.ndarray]:
     return voicing, position[::OVERSAMPLING] < 1.0
 
 
+@functools.lru_cache(maxsize=8)
+def _white_noise(seed: int, n: int) -> np.ndarray:
+    """(n,) standard normal draws of ``default_rng(seed)``, read-only.
+
+    Cached: seeding a generator costs more than the draws, and a benchmark renders every posture with
+    one seed and length."""
+    noise = np.random.default_rng(seed).standard_normal(n)
+    noise.setflags(write=False)
+    return noise
+
+
 def _aspiration(kl: KLParams, n: int, seed: int, open_phase: np.ndarray | None) -> np.ndarray:
     """Low-passed Gaussian noise at level AH, halved outside ``open_phase`` when voiced; (n,) float64."""
     p = _noise_pole(NATIVE_RATE)
-    noise = np.random.default_rng(seed).standard_normal(n)
+    noise = _white_noise(operator.index(seed), n)
     noise = signal.lfilter([(1.0 - p) * _noise_std() * _db_to_gain(kl.ah)], [1.0, -p], noise)
     if open_phase is not None:
         noise *= np.where(open_phase, 1.0, 0.5)
