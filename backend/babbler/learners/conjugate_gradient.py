@@ -58,6 +58,16 @@ __all__ = ["CGResult", "LineSearchResult", "Objective", "modified_secant", "pola
 Objective = Callable[[np.ndarray], tuple[float, np.ndarray]]
 
 
+def _norm(v: np.ndarray) -> float:
+    """``np.linalg.norm`` of a real vector (d,) as it computes it, ``sqrt(v·v)``, without its dispatch."""
+    return math.sqrt(float(v.dot(v)))
+
+
+def _clip(v: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """``np.clip(v, lo, hi)`` (the same values, NaN included) by two ufuncs, without its dispatch."""
+    return np.minimum(np.maximum(v, lo), hi)
+
+
 @dataclass
 class LineSearchResult:
     """Outcome of :func:`modified_secant`.
@@ -95,7 +105,7 @@ def modified_secant(objective: Objective, x: np.ndarray, d: np.ndarray, *, sigma
     """
     x = np.asarray(x, dtype=np.float64)
     d = np.asarray(d, dtype=np.float64)
-    norm_d = float(np.linalg.norm(d))
+    norm_d = _norm(d)
     if norm_d == 0.0 or not sigma > 0:
         raise ValueError("modified_secant needs a non-zero direction and sigma > 0")
     evaluations = 0
@@ -192,7 +202,7 @@ def polak_ribiere(objective: Objective, x0: np.ndarray, *, sigma: float, max_ite
     restart = n if restart is None else int(restart)
     if bounds is not None:
         lo, hi = (np.asarray(b, dtype=np.float64) for b in bounds)
-        x = np.clip(x, lo, hi)
+        x = _clip(x, lo, hi)
     f, g = objective(x)
     f = float(f)
     evaluations = 1
@@ -207,13 +217,13 @@ def polak_ribiere(objective: Objective, x0: np.ndarray, *, sigma: float, max_ite
             iterations -= 1
             reason = "gradient"
             break
-        search = modified_secant(objective, x, d, sigma=sigma / float(np.linalg.norm(d)), f0=f, g0=g,
+        search = modified_secant(objective, x, d, sigma=sigma / _norm(d), f0=f, g0=g,
                                  max_iter=line_iter, max_step=max_step)
         evaluations += search.evaluations
         x_new = x + search.alpha * d
         f_new, g_new = search.f, search.grad
         if bounds is not None:
-            clipped = np.clip(x_new, lo, hi)
+            clipped = _clip(x_new, lo, hi)
             if not np.array_equal(clipped, x_new):
                 x_new = clipped
                 f_new, g_new = objective(x_new)

@@ -34,6 +34,8 @@ import numpy as np
 
 __all__ = ["dski", "dski_weights"]
 
+_sum = np.add.reduce
+
 
 def _neighbours(x: np.ndarray, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     """Indices and squared distances of the ``k`` nearest rows of ``points`` to ``x``."""
@@ -110,14 +112,15 @@ def dski_value_gradient(x: np.ndarray, points: np.ndarray, values: np.ndarray, n
     if neighbours < k:
         index = np.argpartition(sq, neighbours - 1)[:neighbours]
         diff, sq, values, k = diff[index], sq[index], values[index], neighbours
-    sigma2 = kernel_factor * float(sq.sum()) / k  # eq. 5.9
+    # np.add.reduce is what ndarray.sum calls, without its Python wrapper (the same sums, to the bit).
+    sigma2 = kernel_factor * float(_sum(sq)) / k  # eq. 5.9
     if sigma2 <= 0.0:
-        return float(values.sum()) / k, np.zeros_like(x)
+        return float(_sum(values)) / k, np.zeros_like(x)
     # eq. 5.10 up to C. sq / σ² <= k / κ, so without a shift exp cannot underflow to 0 when k/κ < 1000;
     # only a very narrow kernel needs the (costlier) shift by the nearest distance.
     w = np.exp(sq * (-0.5 / sigma2)) if k < 1000.0 * kernel_factor else np.exp((sq.min() - sq) * (0.5 / sigma2))
-    w /= w.sum()
+    w /= _sum(w)
     g = float(w @ values)  # eq. 5.8
     a = w * (values - g)
-    grad = (float(a @ sq) * kernel_factor / (sigma2 * sigma2 * k)) * diff.sum(axis=0) - (a @ diff) / sigma2
+    grad = (float(a @ sq) * kernel_factor / (sigma2 * sigma2 * k)) * _sum(diff, axis=0) - (a @ diff) / sigma2
     return g, grad
