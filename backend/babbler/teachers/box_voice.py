@@ -15,6 +15,7 @@ The target posture is the box target's d controls followed by the voice's rest p
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 
 import numpy as np
 
@@ -24,6 +25,21 @@ from babbler.mouth import N_CONTROLS, hl_space, render
 LISTEN_SECONDS = 0.1
 # Renderings a voice remembers (about 4 kB each at 0.1 s): learners often return to a posture they said before.
 REMEMBERED_SOUNDS = 4096
+
+
+def _remembering_renderer(voice: str, sample_rate: int, seconds: float) -> Callable[[bytes, int], np.ndarray]:
+    """``(posture bytes, seed) -> read-only sound``, remembering the last :data:`REMEMBERED_SOUNDS`.
+
+    One per voice, and closed over the voice's settings rather than the BoxVoice, so that an episode's
+    renderings go with its voice (a class-level cache would keep them all; a bound method, a cycle)."""
+    @functools.lru_cache(maxsize=REMEMBERED_SOUNDS)
+    def render_posture(posture: bytes, seed: int) -> np.ndarray:
+        sound = render(hl_space.from_unit(np.frombuffer(posture, dtype=np.float64)), voice, sample_rate=sample_rate,
+                       duration=seconds, seed=seed)
+        sound.setflags(write=False)
+        return sound
+
+    return render_posture
 
 
 class BoxVoice:
@@ -54,8 +70,7 @@ class BoxVoice:
         self.dim = target.size
         self.seconds = float(seconds)
         self.target_posture = np.concatenate([target, self.body.rest_action[self.dim:]])
-        # Per voice, not per class: a class-level cache would keep every episode's voice alive.
-        self._render_posture = functools.lru_cache(maxsize=REMEMBERED_SOUNDS)(self._render_posture_bytes)
+        self._render_posture = _remembering_renderer(self.body.voice, self.body.sample_rate, self.seconds)
 
     def posture(self, x: np.ndarray) -> np.ndarray:
         """(10,) the feasible HL posture (unit box) that the point ``x`` (d,) says."""
@@ -67,12 +82,6 @@ class BoxVoice:
     def render(self, x: np.ndarray, seed: int = 0) -> np.ndarray:
         """(round(seconds · 11025),) float32, read-only: the sound of ``x`` (d,)."""
         return self._render_posture(self.posture(x).tobytes(), int(seed) % (2**32))
-
-    def _render_posture_bytes(self, posture: bytes, seed: int) -> np.ndarray:
-        sound = render(hl_space.from_unit(np.frombuffer(posture, dtype=np.float64)), self.body.voice,
-                       sample_rate=self.body.sample_rate, duration=self.seconds, seed=seed)
-        sound.setflags(write=False)
-        return sound
 
     def render_target(self, seed: int = 0) -> np.ndarray:
         """The sound of the target posture."""
