@@ -7,6 +7,7 @@ first chart drawn, and the bytes of script sent (gzip) against their size.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import threading
 import time
@@ -20,22 +21,22 @@ ROBOTS = 30
 
 def keep_ticking(url: str, robot_ids: list[int], stop: threading.Event, ticks: list[int]) -> None:
     """Hold a socket to each robot (so each ticks, once a second) until ``stop``; count their states."""
-    sockets = []
-    for rid in robot_ids:
-        ws = connect(url.replace("http://", "ws://") + f"/ws/robots/{rid}", open_timeout=30, origin=url)
-        ws.send(json.dumps({"type": "hello", "protocol": 1}))
-        sockets.append(ws)
-    while not stop.is_set():
-        for ws in sockets:
-            try:
-                while True:
-                    message = ws.recv(timeout=0.01)
-                    if isinstance(message, str) and '"type":"state"' in message:
-                        ticks[0] += 1
-            except TimeoutError:
-                pass
-    for ws in sockets:
-        ws.close()
+    with contextlib.ExitStack() as stack:
+        sockets = []
+        for rid in robot_ids:
+            ws = stack.enter_context(connect(url.replace("http://", "ws://") + f"/ws/robots/{rid}",
+                                             open_timeout=30, origin=url))
+            ws.send(json.dumps({"type": "hello", "protocol": 1}))
+            sockets.append(ws)
+        while not stop.is_set():
+            for ws in sockets:
+                try:
+                    while True:
+                        message = ws.recv(timeout=0.01)
+                        if isinstance(message, str) and '"type":"state"' in message:
+                            ticks[0] += 1
+                except TimeoutError:
+                    pass
 
 
 def test_the_page_is_fast_while_thirty_robots_tick(browser: Browser, server) -> None:
