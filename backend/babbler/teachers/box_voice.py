@@ -23,16 +23,21 @@ from babbler.body import Body
 from babbler.mouth import N_CONTROLS, hl_space, render
 
 LISTEN_SECONDS = 0.1
-# Renderings a voice remembers (about 4 kB each at 0.1 s): learners often return to a posture they said before.
+# Renderings a voice remembers (about 4 kB each at 0.1 s): learners often return to a posture they said
+# before. Fewer for longer renderings, so that one voice never holds more than REMEMBERED_BYTES of them.
 REMEMBERED_SOUNDS = 4096
+REMEMBERED_BYTES = 32 * 2**20
 
 
 def _remembering_renderer(voice: str, sample_rate: int, seconds: float) -> Callable[[bytes, int], np.ndarray]:
-    """``(posture bytes, seed) -> read-only sound``, remembering the last :data:`REMEMBERED_SOUNDS`.
+    """``(posture bytes, seed) -> read-only sound``, remembering the last :data:`REMEMBERED_SOUNDS`
+    (fewer when they would take more than :data:`REMEMBERED_BYTES`).
 
     One per voice, and closed over the voice's settings rather than the BoxVoice, so that an episode's
     renderings go with its voice (a class-level cache would keep them all; a bound method, a cycle)."""
-    @functools.lru_cache(maxsize=REMEMBERED_SOUNDS)
+    sound_bytes = 8 * max(1, int(round(seconds * sample_rate)))  # float64 at worst
+
+    @functools.lru_cache(maxsize=max(1, min(REMEMBERED_SOUNDS, REMEMBERED_BYTES // sound_bytes)))
     def render_posture(posture: bytes, seed: int) -> np.ndarray:
         sound = render(hl_space.from_unit(np.frombuffer(posture, dtype=np.float64)), voice, sample_rate=sample_rate,
                        duration=seconds, seed=seed)

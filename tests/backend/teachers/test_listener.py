@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from babbler.mouth import VOWEL_KEYS, hl_space, hl_to_kl, render, vowel_target
-from babbler.teachers.box_voice import BoxVoice
+from babbler.teachers.box_voice import REMEMBERED_BYTES, BoxVoice
 from babbler.acoustics import heard_formants
 from babbler.teachers.listener import SILENT_DISTANCE, ListenerPercept
 from babbler.teachers.metrics import bark_distance
@@ -75,6 +75,13 @@ def test_box_voice_renders_a_posture_said_again_to_the_samples_of_a_fresh_render
     assert np.array_equal(voice.render(points[0], seed=1), BoxVoice(target).render(points[0], seed=1))
     with pytest.raises(ValueError):
         again[0] = 0.0
+
+
+def test_box_voice_remembers_fewer_long_renderings_so_its_memory_stays_bounded():
+    short, long_ = BoxVoice(np.full(3, 0.5)), BoxVoice(np.full(3, 0.5), seconds=60.0)
+    samples = 60.0 * long_.body.sample_rate
+    assert short._render_posture.cache_info().maxsize > 1000
+    assert long_._render_posture.cache_info().maxsize * 8 * samples <= REMEMBERED_BYTES
 
 
 def test_box_voice_takes_the_first_d_controls_from_the_point_and_the_rest_from_the_target():
