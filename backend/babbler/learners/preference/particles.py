@@ -197,18 +197,12 @@ class ComparisonPosterior:
 
     def _distances(self, points: np.ndarray, others: np.ndarray) -> np.ndarray:
         """(n, m) distances in the learned metric between points (n, dim) and others (m, dim)."""
-        if self.euclidean:
-            return _distances(points, others)
         return _distances(points @ self.whiten.T, others @ self.whiten.T)
-
-    @property
-    def euclidean(self) -> bool:
-        """Whether the learned metric is still the box's own (no metric fitted or kept)."""
-        return np.array_equal(self.whiten, np.eye(self.dim))
 
     def _bins_of(self, points: np.ndarray, log_tau: np.ndarray) -> np.ndarray:
         """(n, k) bins of every kept comparison for points (n, dim) with log tie widths (n,)."""
-        # Utterance-major (u, n), so the two look-ups gather whole rows, not scattered columns.
+        # Utterance-major (u, n), so the two look-ups gather whole rows, not scattered columns; C order
+        # as add() leaves it, since sums over another layout round differently and a restore continues exactly.
         distances = self._distances(self.utterances, points)
         deltas = distances[self.earlier] - distances[self.later]
         return np.ascontiguousarray(_bins(deltas.T, log_tau))
@@ -323,8 +317,7 @@ class ComparisonPosterior:
         self.added = int(state["added"])
         self.eta = float(state["eta"])
         self.scores = np.asarray(state["scores"], dtype=np.float64)
-        # C order, as add() leaves it: sums over another layout round differently, and a restore must continue exactly.
-        self.bins = np.ascontiguousarray(self._bins_of(self.points, self.log_tau))
+        self.bins = self._bins_of(self.points, self.log_tau)
         self.counts = self._counts(self.bins)
         self._reweight()
         if "weights" in state:  # recomputing them may differ in the last bit; a restore continues exactly
