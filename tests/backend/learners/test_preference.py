@@ -6,9 +6,11 @@ import numpy as np
 import pytest
 
 from babbler import learners
+from babbler.learners.preference import learner as preference_learner
 from babbler.learners.preference.channel import LabelChannel
 from babbler.learners.preference.metric import fit_metric, whitening
 from babbler.learners.preference.particles import ComparisonPosterior
+from babbler.teachers.judge import TriStateJudge
 from babbler.teachers.st1 import CONVERGENCE_FACTOR, draw_episode
 
 
@@ -152,3 +154,53 @@ def test_learned_metric_and_tempering_options_run_and_round_trip():
     copy = learners.restore(learner.state_dict())
     np.testing.assert_array_equal(copy.propose(), learner.propose())
     assert copy.options()["learn_metric"] is True and copy.options()["tempering"] is True
+
+
+# Two basins in the unit square, judged by ST-1's halving bar: the wanted point G, and a wide
+# decoy around L whose floor (0.3) lies above the bar the start sets (D0 / 2), so no Good is ever
+# earned there. A learner that starts beside L settles on it unless it starts its search over.
+_WANTED, _DECOY = np.array([0.85, 0.85]), np.array([0.2, 0.2])
+
+
+def _two_basin_episode(seed: int, cap: int) -> tuple[int | None, object]:
+    def distance(x: np.ndarray) -> float:
+        return float(min(np.linalg.norm(x - _WANTED), 0.3 + 0.2 * np.linalg.norm(x - _DECOY)))
+
+    start = np.array([0.25, 0.15])
+    judge = TriStateJudge(distance(start))
+    learner = learners.create("preference", dim=2, start=start, seed=seed)
+    for step in range(1, cap + 1):
+        d = distance(learner.propose())
+        learner.feedback(judge.judge(d))
+        if d <= distance(start) / CONVERGENCE_FACTOR:
+            return step, learner
+    return None, learner
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_a_search_stuck_on_an_unpraised_local_optimum_starts_over_and_finds_the_wanted_sound(seed, monkeypatch):
+    steps, learner = _two_basin_episode(seed, cap=400)
+    assert steps is not None and learner.restarts >= 1
+    np.testing.assert_allclose(learner.best(), _WANTED, atol=0.05)
+    monkeypatch.setattr(preference_learner, "RESTART_SEARCHES", 10**9)
+    steps, learner = _two_basin_episode(seed, cap=400)
+    assert steps is None and learner.restarts == 0
+    np.testing.assert_allclose(learner.best(), _DECOY, atol=0.05)
+
+
+def test_after_a_restart_its_best_is_the_old_estimate_until_a_good_and_a_restore_continues_exactly():
+    learner = learners.create("preference", dim=3, start=np.full(3, 0.4), seed=4)
+    while learner.restarts == 0:
+        learner.propose()
+        learner.feedback("bad" if learner.steps % 2 else "none")  # a teacher who never praises
+    before = learner.best()
+    np.testing.assert_array_equal(before, learner.fallback)
+    assert np.linalg.norm(learner.posterior.mean() - before) > 0.05  # the new posterior is spread over the box
+    copy = learners.restore(learner.state_dict())
+    assert copy.restarts == learner.restarts and copy.wide_searches == learner.wide_searches
+    np.testing.assert_array_equal(copy.best(), before)
+    for learner_ in (learner, copy):
+        learner_.propose()
+        learner_.feedback("good")
+    np.testing.assert_array_equal(copy.propose(), learner.propose())
+    assert learner.fallback is None and not np.array_equal(learner.best(), before)

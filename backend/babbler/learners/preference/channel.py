@@ -30,6 +30,9 @@ PRIOR_COUNTS = np.array([[3.0, 2.0, 1.0],
                          [1.0, 4.0, 1.0],
                          [1.0, 2.0, 3.0]])
 BINS = 3
+# A channel contradicting the comparisons at most this often (error_rate) is a teacher whose labels look
+# reliable enough to act on beyond their side: to fit its metric, or to restart a search.
+RELIABLE_ERROR_RATE = 0.1
 
 
 class LabelChannel:
@@ -66,6 +69,10 @@ class LabelChannel:
     def error_rate(self) -> float:
         """The table's rate of contradictions: the mean of P(bad | closer) and P(good | farther)."""
         return float(0.5 * (self.table[0, 2] + self.table[2, 0]))
+
+    def looks_reliable(self) -> bool:
+        """True when :meth:`error_rate` is below :data:`RELIABLE_ERROR_RATE`."""
+        return self.error_rate() < RELIABLE_ERROR_RATE
 
 
 def _ordered(counts: np.ndarray) -> np.ndarray:

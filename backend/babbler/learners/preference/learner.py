@@ -40,6 +40,16 @@ from babbler.learners.preference.prior import WindowPrior
 SEARCH_AFTER = 10
 _SEARCH_MAX = 0.25
 _SAME_SOUND = 0.01
+# A posterior still sure of one unpraised sound after more than RESTART_SEARCHES searches at
+# _SEARCH_MAX and RESTART_AFTER labels without a Good, from a teacher whose labels look reliable
+# (LabelChannel.looks_reliable), sits on a local optimum of the teacher's sense of distance: a
+# listener's formant tracker makes many (where two formants merge it hears the next one in their
+# place). The learner then starts its posterior over from the prior, keeping what it learned of the
+# teacher (the label channel): the restart strategy of local search (Auger & Hansen 2005,
+# IPOP-CMA-ES). From an unreliable teacher (slips, or two teachers' wishes heard in one context) the
+# same answers are no such evidence, and it keeps searching where it is.
+RESTART_SEARCHES = 3
+RESTART_AFTER = 100
 
 
 class PreferenceLearner(Learner):
@@ -92,12 +102,21 @@ class PreferenceLearner(Learner):
         if isinstance(prior_mass, bool) or not (isinstance(prior_mass, (int, float)) and 0.0 < prior_mass < 1.0):
             raise ValueError(f"prior_mass must be a number in (0, 1), got {prior_mass!r}")
         self.prior_mass = float(prior_mass)
-        prior = None if self.prior_width is None else WindowPrior(self.start, np.array(self.prior_width), prior_mass)
-        self.posterior = ComparisonPosterior(self.dim, self.n_particles, self.max_comparisons, self.rng, prior)
-        self.posterior.learn_metric, self.posterior.tempering = self.learn_metric, self.tempering
+        self.posterior = self._new_posterior()
         self.previous = self.start.copy()
         self.drought = 0  # labelled utterances since the last Good
         self.recent = np.zeros((0, self.dim))  # the last SEARCH_AFTER utterances
+        self.wide_searches = 0  # rounds searched at _SEARCH_MAX since the last Good or restart
+        self.restarts = 0
+        # What best() says while a restarted search has earned no Good: the posterior's mean before it.
+        self.fallback: np.ndarray | None = None
+
+    def _new_posterior(self) -> ComparisonPosterior:
+        prior = None if self.prior_width is None else \
+            WindowPrior(self.start, np.array(self.prior_width), self.prior_mass)
+        posterior = ComparisonPosterior(self.dim, self.n_particles, self.max_comparisons, self.rng, prior)
+        posterior.learn_metric, posterior.tempering = self.learn_metric, self.tempering
+        return posterior
 
     def options(self) -> dict[str, Any]:
         return {"particles": self.n_particles, "max_comparisons": self.max_comparisons,
@@ -142,8 +161,23 @@ class PreferenceLearner(Learner):
         norms = np.linalg.norm(offsets, axis=1, keepdims=True)
         return np.clip(self.previous + offsets * np.maximum(1.0, radius / norms), 0.0, 1.0)
 
+    def _restart(self) -> None:
+        """Start the posterior over from the prior, keeping the learned label channel (see :data:`RESTART_SEARCHES`)."""
+        self.fallback = self.best()
+        channel = self.posterior.channel
+        self.posterior = self._new_posterior()
+        self.posterior.channel = channel
+        self.drought = self.wide_searches = 0
+        self.restarts += 1
+
     def _propose(self) -> np.ndarray:
         radius = self.search_radius()
+        if radius >= _SEARCH_MAX:
+            self.wide_searches += 1
+            if self.wide_searches > RESTART_SEARCHES and self.drought >= RESTART_AFTER \
+                    and self.posterior.channel.looks_reliable():
+                self._restart()
+                radius = 0.0
         if radius > 0.0:
             # The posterior is sure of a point the teacher does not praise: let it spread as far as
             # the comparisons allow before choosing, so the choice can be informative again.
@@ -165,18 +199,25 @@ class PreferenceLearner(Learner):
     def _feedback(self, x: np.ndarray, label: Label) -> None:
         if label is not None:
             self.posterior.add(self.previous, x, LABEL_INDEX[label])
-            self.drought = 0 if label == "good" else self.drought + 1
+            if label == "good":
+                self.drought, self.wide_searches, self.fallback = 0, 0, None
+            else:
+                self.drought += 1
         self.previous = x
         self.recent = np.vstack([self.recent, x[None]])[-SEARCH_AFTER:]
 
     def best(self) -> np.ndarray:
+        if self.fallback is not None:
+            return self.fallback.copy()
         mean = self.posterior.mean()
         return np.clip(self.repair(mean), 0.0, 1.0) if self.repair is not None else np.clip(mean, 0.0, 1.0)
 
     # ----------------------------------------------------------- persistence
     def _state(self) -> dict[str, Any]:
         return {"rng": self.rng.bit_generator.state, "previous": self.previous.copy(),
-                "posterior": self.posterior.state_dict(), "drought": self.drought, "recent": self.recent.copy()}
+                "posterior": self.posterior.state_dict(), "drought": self.drought, "recent": self.recent.copy(),
+                "wide_searches": self.wide_searches, "restarts": self.restarts,
+                "fallback": None if self.fallback is None else self.fallback.copy()}
 
     def _load_state(self, state: dict[str, Any]) -> None:
         self.rng.bit_generator.state = state["rng"]
@@ -185,3 +226,8 @@ class PreferenceLearner(Learner):
         # States saved before the search rule had neither.
         self.drought = int(state.get("drought", 0))
         self.recent = np.asarray(state.get("recent", np.zeros((0, self.dim))), dtype=np.float64).reshape(-1, self.dim)
+        # ... and states saved before restarts, none of these.
+        self.wide_searches = int(state.get("wide_searches", 0))
+        self.restarts = int(state.get("restarts", 0))
+        fallback = state.get("fallback")
+        self.fallback = None if fallback is None else self._saved_point(fallback, "fallback")

@@ -40,7 +40,6 @@ _ETA_MARGIN = 3.0
 _METRIC_EVERY = 5          # comparisons between refits of the teacher's metric
 _METRIC_STRENGTH = 0.05    # penalty towards the identity per comparison used (see metric.fit_metric)
 _METRIC_START = 2          # comparisons per dimension before the metric is fitted at all
-_METRIC_MAX_ERROR = 0.1    # the metric is learned only from a teacher whose labels look this reliable
 _METRIC_EVIDENCE = 2.0     # nats of evidence a new metric must gain to replace the old one
 _TARGET_ACCEPT = 0.25
 _STEP_RANGE = (0.05, 3.0)         # the Metropolis step, in posterior standard deviations
@@ -154,7 +153,7 @@ class ComparisonPosterior:
         self.bins = np.hstack([self.bins, column])
         self.added += 1
         if (self.learn_metric and self.added % _METRIC_EVERY == 0 and len(self.labels) >= _METRIC_START * self.dim
-                and self.channel.error_rate() < _METRIC_MAX_ERROR):
+                and self.channel.looks_reliable()):
             self._refit_metric()
         self._refit()
         if self.ess() < 0.5 * len(self.points):
