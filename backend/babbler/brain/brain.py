@@ -4,7 +4,8 @@ One tick (thesis §4.1, Fig. 4.1), given what the ear heard in the last second:
 
 1. context = [ear (715), mouth (10)], each block variance-normalised (:mod:`.context`);
 2. the IHDR tree looks the context up (``update``: merge into the nearest prototype, or
-   store a new one when it is further than δ);
+   store a new one when it is further than δ); a context whose requests have come to form
+   two sounds more than δ apart is split in two (:mod:`.split`);
 3. a **new** context gets a fresh learner and the robot keeps silent (it has nothing to
    say yet in a situation it never met); a **known** one asks its learner for an action,
    which the mouth utters.
@@ -39,6 +40,7 @@ from babbler import learners as learner_registry
 from babbler.body import Body
 from babbler.brain.babbling import learner_options, robot_learner
 from babbler.brain.context import CONTEXT_DIM, EAR_DIM, ContextNormalizer
+from babbler.brain.split import TwoSounds
 from babbler.ear.request import CURRENT_VIEW
 from babbler.learners.abilities import CrossContextQueue
 from babbler.memory.tree import IHDRTree
@@ -241,6 +243,8 @@ class Brain:
     last_action: np.ndarray | None = None
     # (context id, reorganisation count, micro-cluster index) of the last prototypes visited, newest first
     recent_prototypes: deque[tuple[int, int, int]] = field(default_factory=lambda: deque(maxlen=PROTOTYPE_QUEUE))
+    # per context, the running centres of the requests filed under it (when to split it)
+    sounds: dict[int, TwoSounds] = field(default_factory=dict)
 
     @classmethod
     def create(cls, config: BrainConfig, ear_view: str = CURRENT_VIEW) -> "Brain":
@@ -275,8 +279,15 @@ class Brain:
         raw = np.concatenate([ear, mouth]).astype(np.float32)
         if hearing_self:
             return TickResult(tick, None, False, None, None, raw, "own voice")
-        found = self.memory.update(self.normalizer.normalize(ear, mouth))
+        request = self.normalizer.normalize(ear, mouth)
+        found = self.memory.update(request)
         context_id = int(found.prototype_id)
+        if not found.is_new:
+            split_off = self._split_if_two_sounds(context_id, request)
+            if split_off is not None:
+                self.learners[split_off] = self._new_learner(split_off)
+                if self.memory.retrieve(request).prototype_id == split_off:
+                    return TickResult(tick, split_off, True, None, None, raw, "new context")
         if found.is_new:
             # The scales follow the *distinct* contexts the memory holds (see .context): a sound
             # heard again and again (silence above all) must not move the metric under which
@@ -293,6 +304,15 @@ class Brain:
         self.outstanding[utterance_id] = _Outstanding(context_id, now)
         self.last_action = action
         return TickResult(tick, context_id, False, utterance_id, action, raw, "spoke")
+
+    def _split_if_two_sounds(self, context_id: int, request: np.ndarray) -> int | None:
+        """Note ``request`` (725,) under context ``context_id``; if the context now holds two sounds, store
+        the second as a new prototype and return its id (None otherwise)."""
+        sounds = self.sounds.setdefault(context_id, TwoSounds(CONTEXT_DIM))
+        sounds.observe(request, self.config.delta)
+        if not sounds.holds_two(self.config.delta):
+            return None
+        return int(self.memory.update(sounds.split_off(), novel=True).prototype_id)
 
     def _new_learner(self, context_id: int) -> learner_registry.Learner:
         seed = int(np.random.SeedSequence([self.config.seed, context_id]).generate_state(1)[0])
@@ -386,6 +406,7 @@ class Brain:
             "resolved": [[uid, cid] for uid, cid in self.resolved.items()],
             "last_action": self.last_action,
             "recent_prototypes": [list(entry) for entry in self.recent_prototypes],
+            "sounds": {str(cid): sounds.state_dict() for cid, sounds in self.sounds.items()},
         }
 
     @classmethod
@@ -416,6 +437,13 @@ class Brain:
             if len(entry) != 3 or int(entry[0]) not in brain.learners:
                 raise ValueError(f"recent prototype {entry!r} names no known context")
             brain.recent_prototypes.append(tuple(int(v) for v in entry))
+        sounds = state.get("sounds", {})  # absent in brains saved before contexts could split
+        if not isinstance(sounds, dict):
+            raise ValueError("brain field 'sounds' must be a mapping of context ids")
+        for cid, entry in sounds.items():
+            if not (isinstance(cid, str) and cid.lstrip("-").isdigit() and int(cid) in brain.learners):
+                raise ValueError(f"sound centres name no known context: {cid!r}")
+            brain.sounds[int(cid)] = TwoSounds.from_state_dict(entry, CONTEXT_DIM)
         return brain
 
 

@@ -232,7 +232,7 @@ class IHDRTree:
         }
 
     # -- the two operations -------------------------------------------------------------
-    def update(self, x: np.ndarray, *, k: int | None = None) -> Update:
+    def update(self, x: np.ndarray, *, k: int | None = None, novel: bool = False) -> Update:
         """Learn one context.
 
         Parameters
@@ -241,6 +241,9 @@ class IHDRTree:
             finite context (any real dtype).
         k
             search width for the nearest prototype (default ``search_width``).
+        novel
+            store ``x`` as a new prototype whatever its distance (a context found to hold two
+            sounds is split, :mod:`babbler.brain.split`).
 
         Returns
         -------
@@ -271,7 +274,7 @@ class IHDRTree:
             evaluations += spent
         found, distance, spent = self._nearest(leaves, x64, x32, xx, k)
         evaluations += spent
-        if found is not None and distance <= self.novelty_threshold:
+        if found is not None and distance <= self.novelty_threshold and not novel:
             evaluations += self._merge(found, x64)
             result = Update(found, False, distance, evaluations)
         else:
