@@ -26,6 +26,8 @@ import numpy as np
 MIN_REQUESTS = 5
 # The centres follow the newest requests: their running means weigh the last CENTRE_MEMORY alike.
 CENTRE_MEMORY = 20
+# A saved count above this is refused (a brain that old would have ticked for 30 000 years).
+MAX_COUNT = 10**12
 
 
 class TwoSounds:
@@ -82,8 +84,10 @@ class TwoSounds:
         centres = np.asarray(state["centres"])
         counts = np.asarray(state["counts"])
         if centres.dtype != np.float32 or centres.ndim != 2 or centres.shape[1] != dim or len(centres) > 2 or not np.all(np.isfinite(centres)) \
-                or counts.shape != (len(centres),) or counts.dtype.kind not in "iu" or np.any(counts < 1):
-            raise ValueError(f"a context's sound centres must be up to 2 finite float32 ({dim},) rows, counts >= 1")
+                or counts.shape != (len(centres),) or counts.dtype.kind not in "iu" or np.any(counts < 1) \
+                or np.any(counts > MAX_COUNT):
+            raise ValueError(f"a context's sound centres must be up to 2 finite float32 ({dim},) rows, "
+                             f"counts in [1, {MAX_COUNT}]")
         sounds = cls(dim)
         sounds.centres, sounds.counts = centres, counts.astype(np.int64)
         return sounds

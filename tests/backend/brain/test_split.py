@@ -43,6 +43,7 @@ def test_the_centres_restore_bit_for_bit_and_hostile_states_are_refused():
                 {**good, "centres": np.full((2, CONTEXT_DIM), np.nan, dtype=np.float32)},
                 {**good, "centres": np.zeros((3, CONTEXT_DIM), dtype=np.float32), "counts": np.ones(3, dtype=np.int64)},
                 {**good, "counts": np.zeros(2, dtype=np.int64)},
+                {**good, "counts": np.full(2, 2**62, dtype=np.int64)},
                 {**good, "extra": 1}, [1, 2]):
         with pytest.raises(ValueError):
             TwoSounds.from_state_dict(bad, CONTEXT_DIM)
