@@ -74,6 +74,7 @@ class TwoSounds:
         return second
 
     def state_dict(self) -> dict[str, Any]:
+        """``{"centres": (m, dim) float32, "counts": (m,) int64}``, plain values."""
         return {"centres": self.centres.copy(), "counts": self.counts.copy()}
 
     @classmethod

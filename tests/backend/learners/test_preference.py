@@ -204,3 +204,23 @@ def test_after_a_restart_its_best_is_the_old_estimate_until_a_good_and_a_restore
         learner_.feedback("good")
     np.testing.assert_array_equal(copy.propose(), learner.propose())
     assert learner.fallback is None and not np.array_equal(learner.best(), before)
+
+
+def _slipping_teacher_episode(cap: int) -> tuple[int | None, object]:
+    """A teacher who never truly praises, with slips: Good on 10 % of utterances, else Bad and None in turn."""
+    rng = np.random.default_rng(3)
+    learner = learners.create("preference", dim=3, start=np.full(3, 0.4), seed=5)
+    for step in range(1, cap + 1):
+        learner.propose()
+        learner.feedback("good" if rng.random() < 0.1 else ("bad" if step % 2 else "none"))
+        if learner.restarts:
+            return step, learner
+    return None, learner
+
+
+def test_a_noisy_teachers_slipped_goods_do_not_hold_a_stuck_search_for_ever(monkeypatch):
+    steps, learner = _slipping_teacher_episode(cap=1700)
+    assert steps is not None and steps >= preference_learner.RESTART_AFTER_UNPRAISED
+    monkeypatch.setattr(preference_learner, "RESTART_AFTER_UNPRAISED", 10**9)
+    steps, learner = _slipping_teacher_episode(cap=1700)
+    assert steps is None and learner.restarts == 0  # the slips' Goods keep the widest search from ever coming

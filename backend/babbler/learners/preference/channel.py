@@ -33,6 +33,8 @@ BINS = 3
 # A channel contradicting the comparisons at most this often (error_rate) is a teacher whose labels look
 # reliable enough to act on beyond their side: to fit its metric, or to restart a search.
 RELIABLE_ERROR_RATE = 0.1
+# A Good at least this many times likelier after "closer" than after "about the same" or "farther".
+CREDIBLE_ODDS = 2.0
 
 
 class LabelChannel:
@@ -69,6 +71,11 @@ class LabelChannel:
     def error_rate(self) -> float:
         """The table's rate of contradictions: the mean of P(bad | closer) and P(good | farther)."""
         return float(0.5 * (self.table[0, 2] + self.table[2, 0]))
+
+    def praise_is_credible(self) -> bool:
+        """True when a Good is at least :data:`CREDIBLE_ODDS` times likelier after "closer" than after
+        "about the same" or "farther": a Good then means progress, not a slip of a noisy teacher."""
+        return bool(self.table[0, 0] >= CREDIBLE_ODDS * max(self.table[1, 0], self.table[2, 0]))
 
     def looks_reliable(self) -> bool:
         """True when :meth:`error_rate` is below :data:`RELIABLE_ERROR_RATE`."""

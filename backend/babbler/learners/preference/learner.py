@@ -50,6 +50,11 @@ _SAME_SOUND = 0.01
 # same answers are no such evidence, and it keeps searching where it is.
 RESTART_SEARCHES = 3
 RESTART_AFTER = 100
+# From any teacher, reliable or not: RESTART_AFTER_UNPRAISED labels without a credible Good
+# (LabelChannel.praise_is_credible) while the last SEARCH_AFTER utterances are one sound. A noisy
+# teacher's slips include Goods, which end every drought before the search grows wide; only a far
+# longer wait tells a local optimum from a slow approach under noise.
+RESTART_AFTER_UNPRAISED = 600
 
 
 class PreferenceLearner(Learner):
@@ -108,6 +113,7 @@ class PreferenceLearner(Learner):
         self.recent = np.zeros((0, self.dim))  # the last SEARCH_AFTER utterances
         self.wide_searches = 0  # rounds searched at _SEARCH_MAX since the last Good or restart
         self.restarts = 0
+        self.unpraised = 0  # labelled utterances since the last credible Good
         # What best() says while a restarted search has earned no Good: the posterior's mean before it.
         self.fallback: np.ndarray | None = None
 
@@ -142,13 +148,21 @@ class PreferenceLearner(Learner):
         candidates = np.vstack([near, mean])
         return np.clip(candidates, 0.0, 1.0)
 
+    def _one_sound(self) -> float:
+        """The "same sound" size if the last :data:`SEARCH_AFTER` utterances all lie within it of their
+        mean (box units: 0.01, or twice the posterior's tie width), else 0."""
+        if len(self.recent) < SEARCH_AFTER:
+            return 0.0
+        same = max(_SAME_SOUND, 2.0 * self.posterior.tie_width())
+        return same if np.max(np.linalg.norm(self.recent - self.recent.mean(axis=0), axis=1)) < same else 0.0
+
     def search_radius(self) -> float:
         """The least move (box units) from the previous utterance when the learner is stuck on one
         unrewarded sound (see :data:`SEARCH_AFTER`); 0 otherwise."""
-        if self.drought < SEARCH_AFTER or len(self.recent) < SEARCH_AFTER:
+        if self.drought < SEARCH_AFTER:
             return 0.0
-        same = max(_SAME_SOUND, 2.0 * self.posterior.tie_width())
-        if np.max(np.linalg.norm(self.recent - self.recent.mean(axis=0), axis=1)) >= same:
+        same = self._one_sound()
+        if same == 0.0:
             return 0.0
         return float(min(_SEARCH_MAX, 2.0 * same * 2.0 ** ((self.drought - SEARCH_AFTER) / SEARCH_AFTER)))
 
@@ -167,17 +181,18 @@ class PreferenceLearner(Learner):
         channel = self.posterior.channel
         self.posterior = self._new_posterior()
         self.posterior.channel = channel
-        self.drought = self.wide_searches = 0
+        self.drought = self.wide_searches = self.unpraised = 0
         self.restarts += 1
 
     def _propose(self) -> np.ndarray:
         radius = self.search_radius()
         if radius >= _SEARCH_MAX:
             self.wide_searches += 1
-            if self.wide_searches > RESTART_SEARCHES and self.drought >= RESTART_AFTER \
-                    and self.posterior.channel.looks_reliable():
-                self._restart()
-                radius = 0.0
+        if (radius >= _SEARCH_MAX and self.wide_searches > RESTART_SEARCHES and self.drought >= RESTART_AFTER
+                and self.posterior.channel.looks_reliable()) \
+                or (self.unpraised >= RESTART_AFTER_UNPRAISED and self._one_sound() > 0.0):
+            self._restart()
+            radius = 0.0
         if radius > 0.0:
             # The posterior is sure of a point the teacher does not praise: let it spread as far as
             # the comparisons allow before choosing, so the choice can be informative again.
@@ -203,6 +218,8 @@ class PreferenceLearner(Learner):
                 self.drought, self.wide_searches, self.fallback = 0, 0, None
             else:
                 self.drought += 1
+            credible = label == "good" and self.posterior.channel.praise_is_credible()
+            self.unpraised = 0 if credible else self.unpraised + 1
         self.previous = x
         self.recent = np.vstack([self.recent, x[None]])[-SEARCH_AFTER:]
 
@@ -216,7 +233,7 @@ class PreferenceLearner(Learner):
     def _state(self) -> dict[str, Any]:
         return {"rng": self.rng.bit_generator.state, "previous": self.previous.copy(),
                 "posterior": self.posterior.state_dict(), "drought": self.drought, "recent": self.recent.copy(),
-                "wide_searches": self.wide_searches, "restarts": self.restarts,
+                "wide_searches": self.wide_searches, "restarts": self.restarts, "unpraised": self.unpraised,
                 "fallback": None if self.fallback is None else self.fallback.copy()}
 
     def _load_state(self, state: dict[str, Any]) -> None:
@@ -229,5 +246,6 @@ class PreferenceLearner(Learner):
         # ... and states saved before restarts, none of these.
         self.wide_searches = int(state.get("wide_searches", 0))
         self.restarts = int(state.get("restarts", 0))
+        self.unpraised = int(state.get("unpraised", 0))
         fallback = state.get("fallback")
         self.fallback = None if fallback is None else self._saved_point(fallback, "fallback")
