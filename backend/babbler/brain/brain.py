@@ -282,12 +282,6 @@ class Brain:
         request = self.normalizer.normalize(ear, mouth)
         found = self.memory.update(request)
         context_id = int(found.prototype_id)
-        if not found.is_new:
-            split_off = self._split_if_two_sounds(context_id, request)
-            if split_off is not None:
-                self.learners[split_off] = self._new_learner(split_off)
-                if self.memory.retrieve(request).prototype_id == split_off:
-                    return TickResult(tick, split_off, True, None, None, raw, "new context")
         if found.is_new:
             # The scales follow the *distinct* contexts the memory holds (see .context): a sound
             # heard again and again (silence above all) must not move the metric under which
@@ -295,6 +289,11 @@ class Brain:
             self.normalizer.observe(ear, mouth)
             self.learners[context_id] = self._new_learner(context_id)
             return TickResult(tick, context_id, True, None, None, raw, "new context")
+        split_off = self._split_if_two_sounds(context_id, request)
+        if split_off is not None:
+            self.learners[split_off] = self._new_learner(split_off)
+            if self.memory.retrieve(request).prototype_id == split_off:
+                return TickResult(tick, split_off, True, None, None, raw, "new context")
         learner = self.learners[context_id]
         if learner.pending is not None:
             return TickResult(tick, context_id, False, None, None, raw, "awaiting reward")

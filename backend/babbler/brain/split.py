@@ -48,19 +48,18 @@ class TwoSounds:
         self.centres = np.zeros((0, int(dim)), dtype=np.float32)
         self.counts = np.zeros(0, dtype=np.int64)
 
-    def observe(self, x: np.ndarray, delta: float) -> int:
-        """File request ``x`` (dim,), normalised; returns the centre (0 or 1) it moved."""
+    def observe(self, x: np.ndarray, delta: float) -> None:
+        """File request ``x`` (dim,), normalised: start a centre with it, or move the nearer one."""
         x = np.asarray(x, dtype=np.float64)
         gaps = np.linalg.norm(self.centres.astype(np.float64) - x[None], axis=1)
         if len(self.centres) == 0 or (len(self.centres) == 1 and gaps[0] > delta / 2):
             self.centres = np.vstack([self.centres, x[None].astype(np.float32)])
             self.counts = np.append(self.counts, 1)
-            return len(self.centres) - 1
+            return
         nearest = int(np.argmin(gaps))
         self.counts[nearest] += 1
         centre = self.centres[nearest].astype(np.float64)
         self.centres[nearest] = centre + (x - centre) / min(int(self.counts[nearest]), CENTRE_MEMORY)
-        return nearest
 
     def holds_two(self, delta: float) -> bool:
         """True when both centres have :data:`MIN_REQUESTS` requests and lie more than ``delta`` apart."""
@@ -84,9 +83,11 @@ class TwoSounds:
             raise ValueError("a context's sound centres must be a mapping with 'centres' and 'counts'")
         centres = np.asarray(state["centres"])
         counts = np.asarray(state["counts"])
-        if centres.dtype != np.float32 or centres.ndim != 2 or centres.shape[1] != dim or len(centres) > 2 or not np.all(np.isfinite(centres)) \
-                or counts.shape != (len(centres),) or counts.dtype.kind not in "iu" or np.any(counts < 1) \
-                or np.any(counts > MAX_COUNT):
+        good_centres = (centres.dtype == np.float32 and centres.ndim == 2 and centres.shape[1] == dim
+                        and len(centres) <= 2 and bool(np.all(np.isfinite(centres))))
+        good_counts = (counts.shape == (len(centres),) and counts.dtype.kind in "iu"
+                       and bool(np.all((counts >= 1) & (counts <= MAX_COUNT))))
+        if not (good_centres and good_counts):
             raise ValueError(f"a context's sound centres must be up to 2 finite float32 ({dim},) rows, "
                              f"counts in [1, {MAX_COUNT}]")
         sounds = cls(dim)

@@ -175,6 +175,14 @@ class PreferenceLearner(Learner):
         norms = np.linalg.norm(offsets, axis=1, keepdims=True)
         return np.clip(self.previous + offsets * np.maximum(1.0, radius / norms), 0.0, 1.0)
 
+    def _stuck_for_good(self, radius: float) -> bool:
+        """Whether to restart (:data:`RESTART_SEARCHES`, :data:`RESTART_AFTER_UNPRAISED`), given this round's
+        search radius."""
+        if radius >= _SEARCH_MAX and self.wide_searches > RESTART_SEARCHES and self.drought >= RESTART_AFTER \
+                and self.posterior.channel.looks_reliable():
+            return True
+        return self.unpraised >= RESTART_AFTER_UNPRAISED and self._one_sound() > 0.0
+
     def _restart(self) -> None:
         """Start the posterior over from the prior, keeping the learned label channel (see :data:`RESTART_SEARCHES`)."""
         self.fallback = self.best()
@@ -188,9 +196,7 @@ class PreferenceLearner(Learner):
         radius = self.search_radius()
         if radius >= _SEARCH_MAX:
             self.wide_searches += 1
-        if (radius >= _SEARCH_MAX and self.wide_searches > RESTART_SEARCHES and self.drought >= RESTART_AFTER
-                and self.posterior.channel.looks_reliable()) \
-                or (self.unpraised >= RESTART_AFTER_UNPRAISED and self._one_sound() > 0.0):
+        if self._stuck_for_good(radius):
             self._restart()
             radius = 0.0
         if radius > 0.0:
